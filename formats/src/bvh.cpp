@@ -45,9 +45,15 @@ std::string_view channel_name(channel_type c) {
     return "?";
 }
 
+// Built with append(): GCC 12 at -O3 warns falsely (-Wrestrict, PR 105651) on "'" + std::string(...).
 std::string quoted(std::string_view s) {
-    if (s.size() > 40) return "'" + std::string(s.substr(0, 40)) + "...'";
-    return "'" + std::string(s) + "'";
+    std::string r;
+    r.reserve(s.size() + 6);
+    r += '\'';
+    r.append(s.substr(0, 40));
+    if (s.size() > 40) r += "...";
+    r += '\'';
+    return r;
 }
 
 class bvh_parser {

@@ -1,0 +1,224 @@
+// silo-mocap: inspect motion-capture files, export world joint positions,
+// and retarget motions onto silo's 15-part body model.
+//
+//   silo-mocap info FILE [--asf SKEL.asf] [--json]
+//   silo-mocap positions FILE [--asf SKEL.asf] -o OUT.json
+//
+// FILE is a BVH file or a CMU AMC file (its ASF skeleton is found beside it,
+// or given with --asf).
+#include "common/cli.hpp"
+
+#include "silo/io/mocap_file.hpp"
+#include "silo/io/motion.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#if __has_include("retarget_command.hpp")
+#include "retarget_command.hpp"
+#define SILO_HAVE_RETARGET_COMMAND 1
+#endif
+
+namespace {
+
+constexpr const char* tool = "silo-mocap";
+
+void print_help() {
+    std::printf(
+        "silo-mocap - inspect motion capture, export joint positions, retarget to the body model\n"
+        "\n"
+        "Usage:\n"
+        "  silo-mocap info FILE [--asf SKEL.asf] [--json]\n"
+        "      format, joints, frames, frame rate, duration, units and the root-OFFSET rule\n"
+        "  silo-mocap positions FILE [--asf SKEL.asf] -o OUT.json\n"
+        "      world position of every joint and end site in every frame, in the file's units:\n"
+        "      {\"joints\":[...], \"parents\":[...], \"frame_time\":..., \"num_frames\":..., \"frames\":[[[x,y,z],...],...]}\n"
+#ifdef SILO_HAVE_RETARGET_COMMAND
+        "  silo-mocap retarget FILE [--asf SKEL.asf] -o OUT.csv\n"
+        "      the motion as body-model parameter vectors (frame, 38 parameters) per frame\n"
+        "  silo-mocap retarget-report MOCAP... -o REPORT.md\n"
+        "      round-trip error of the retargeting for every trial (mean and max, cm)\n"
+#endif
+        "\n"
+        "FILE is .bvh, or a CMU .amc whose .asf skeleton lies beside it (02_01.amc -> 02.asf) or is given with --asf.\n"
+        "\n"
+        "Examples:\n"
+        "  silo-mocap info walk.bvh\n"
+        "  silo-mocap info 02_01.amc --json\n"
+        "  silo-mocap positions 16_15.bvh -o 16_15-positions.json\n");
+}
+
+struct common_args {
+    std::string file, asf, out;
+    bool json = false;
+};
+
+// Parses FILE [--asf X] [-o X] [--json]; returns 0 on success or an exit code.
+int parse_common(int argc, char** argv, common_args& a) {
+    for (int i = 2; i < argc; ++i) {
+        const std::string s = argv[i];
+        if ((s == "--asf" || s == "-o" || s == "--output") && i + 1 >= argc)
+            return silo::cli::usage_error(tool, "option " + s + " needs a value");
+        if (s == "--asf") {
+            a.asf = argv[++i];
+        } else if (s == "-o" || s == "--output") {
+            a.out = argv[++i];
+        } else if (s == "--json") {
+            a.json = true;
+        } else if (!s.empty() && s[0] == '-') {
+            return silo::cli::usage_error(tool, "unknown option '" + s + "'");
+        } else if (a.file.empty()) {
+            a.file = s;
+        } else {
+            return silo::cli::usage_error(tool, "more than one input file ('" + a.file + "' and '" + s + "')");
+        }
+    }
+    if (a.file.empty()) return silo::cli::usage_error(tool, "missing input FILE");
+    return 0;
+}
+
+int load(const common_args& a, silo::io::motion& m) {
+    silo::io::mocap_file_options o;
+    o.asf_path = a.asf;
+    const silo::io::parse_result r = silo::io::read_mocap_file(a.file, m, o);
+    if (!r) {
+        std::fprintf(stderr, "%s: error: %s\n", tool, r.description().c_str());
+        return 1;
+    }
+    return 0;
+}
+
+int cmd_info(int argc, char** argv) {
+    common_args a;
+    if (int rc = parse_common(argc, argv, a)) return rc;
+    silo::io::motion m;
+    if (int rc = load(a, m)) return rc;
+    std::size_t end_sites = 0;
+    for (const auto& j : m.joints) end_sites += j.end_site ? 1 : 0;
+    const double fps = m.frame_time > 0 ? 1.0 / m.frame_time : 0;
+    const char* format = m.format == silo::io::motion_format::bvh ? "bvh" : "asf/amc";
+    const char* rule = m.root_rule == silo::io::root_offset_rule::add ? "add" : "ignore";
+    if (a.json) {
+        std::string s = "{\"file\": ";
+        silo::cli::append_json_string(s, a.file);
+        s += ", \"format\": ";
+        silo::cli::append_json_string(s, format);
+        s += ", \"joints\": " + std::to_string(m.joints.size() - end_sites);
+        s += ", \"end_sites\": " + std::to_string(end_sites);
+        s += ", \"channels\": " + std::to_string(m.channel_count);
+        s += ", \"frames\": " + std::to_string(m.frame_count);
+        s += ", \"frame_time\": ";
+        silo::cli::append_double(s, m.frame_time);
+        s += ", \"fps\": ";
+        silo::cli::append_double(s, fps, 6);
+        s += ", \"duration_s\": ";
+        silo::cli::append_double(s, m.frame_time * double(m.frame_count), 6);
+        s += ", \"meters_per_unit\": ";
+        silo::cli::append_double(s, m.meters_per_unit);
+        s += ", \"units\": ";
+        silo::cli::append_json_string(s, m.units);
+        s += ", \"root\": ";
+        silo::cli::append_json_string(s, m.joints.empty() ? "" : m.joints[0].name);
+        s += ", \"root_offset\": ";
+        silo::cli::append_json_string(s, rule);
+        s += ", \"root_offset_reason\": ";
+        silo::cli::append_json_string(s, m.root_rule_reason);
+        s += "}\n";
+        std::fputs(s.c_str(), stdout);
+        return 0;
+    }
+    std::printf("file        %s\n", a.file.c_str());
+    std::printf("format      %s\n", format);
+    std::printf("joints      %zu (+ %zu end sites), root '%s'\n", m.joints.size() - end_sites, end_sites,
+                m.joints.empty() ? "" : m.joints[0].name.c_str());
+    std::printf("channels    %zu per frame\n", m.channel_count);
+    std::printf("frames      %zu\n", m.frame_count);
+    std::printf("frame time  %.9g s (%.6g fps)\n", m.frame_time, fps);
+    std::printf("duration    %.3f s\n", m.frame_time * double(m.frame_count));
+    if (m.meters_per_unit > 0)
+        std::printf("units       %s (%.6g m per unit)\n", m.units.c_str(), m.meters_per_unit);
+    else
+        std::printf("units       %s\n", m.units.empty() ? "not stated by the format" : m.units.c_str());
+    std::printf("root offset %s: %s\n", rule, m.root_rule_reason.c_str());
+    return 0;
+}
+
+int cmd_positions(int argc, char** argv) {
+    common_args a;
+    if (int rc = parse_common(argc, argv, a)) return rc;
+    if (a.out.empty()) return silo::cli::usage_error(tool, "positions needs -o OUT.json");
+    silo::io::motion m;
+    if (int rc = load(a, m)) return rc;
+    std::string s;
+    s.reserve(m.frame_count * m.joints.size() * 36 + 4096);
+    s += "{\"source\": ";
+    silo::cli::append_json_string(s, a.file);
+    s += ",\n \"root_offset\": ";
+    silo::cli::append_json_string(s, m.root_rule == silo::io::root_offset_rule::add ? "add" : "ignore");
+    s += ",\n \"joints\": [";
+    for (std::size_t j = 0; j < m.joints.size(); ++j) {
+        if (j) s += ", ";
+        silo::cli::append_json_string(s, m.joints[j].name);
+    }
+    s += "],\n \"parents\": [";
+    for (std::size_t j = 0; j < m.joints.size(); ++j) {
+        if (j) s += ", ";
+        s += std::to_string(m.joints[j].parent);
+    }
+    s += "],\n \"end_site\": [";
+    for (std::size_t j = 0; j < m.joints.size(); ++j) {
+        if (j) s += ", ";
+        s += m.joints[j].end_site ? "true" : "false";
+    }
+    s += "],\n \"frame_time\": ";
+    silo::cli::append_double(s, m.frame_time);
+    s += ",\n \"num_frames\": " + std::to_string(m.frame_count);
+    s += ",\n \"frames\": [\n";
+    std::vector<Eigen::Isometry3d> world(m.joints.size());
+    std::vector<Eigen::Vector3d> pos(m.joints.size());
+    silo::cli::progress bar("positions", m.frame_count, false);
+    for (std::size_t f = 0; f < m.frame_count; ++f) {
+        silo::io::joint_positions(m, f, pos, world);
+        s += f ? ",\n  [" : "  [";
+        for (std::size_t j = 0; j < pos.size(); ++j) {
+            s += j ? ", [" : "[";
+            for (int k = 0; k < 3; ++k) {
+                if (k) s += ", ";
+                silo::cli::append_double(s, pos[j][k], 8);
+            }
+            s += ']';
+        }
+        s += ']';
+        bar.update(f + 1);
+    }
+    bar.finish();
+    s += "\n ]}\n";
+    std::string err;
+    if (!silo::cli::write_file_atomic(a.out, s, err)) return silo::cli::fail(tool, err);
+    std::fprintf(stderr, "%s: wrote %zu frames x %zu joints to %s\n", tool, m.frame_count, m.joints.size(),
+                 a.out.c_str());
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+        print_help();
+        return argc < 2 ? 2 : 0;
+    }
+    const std::string cmd = argv[1];
+    if (cmd == "info") return cmd_info(argc, argv);
+    if (cmd == "positions") return cmd_positions(argc, argv);
+#ifdef SILO_HAVE_RETARGET_COMMAND
+    if (cmd == "retarget") return run_retarget(argc, argv);
+    if (cmd == "retarget-report") return run_retarget_report(argc, argv);
+#endif
+    return silo::cli::usage_error(tool, "unknown command '" + cmd + "' (expected info, positions"
+#ifdef SILO_HAVE_RETARGET_COMMAND
+                                        ", retarget, retarget-report"
+#endif
+                                        ")");
+}
