@@ -1,0 +1,142 @@
+// silo-mocap, run as a user runs it: exit codes, messages, outputs.
+#include "support.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct run_result {
+    int exit_code = -1;
+    std::string output; // stdout and stderr
+};
+
+run_result run(const std::string& args) {
+    run_result r;
+    const fs::path exe = silo::test::tools_dir() / "silo-mocap";
+    std::string cmd = "'";
+    cmd += exe.string();
+    cmd += "' ";
+    cmd += args;
+    cmd += " 2>&1";
+    std::FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf{};
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+    const int status = ::pclose(p);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+bool have_tool() { return fs::exists(silo::test::tools_dir() / "silo-mocap"); }
+
+fs::path temp_dir(const char* name) {
+    const fs::path d = fs::temp_directory_path() / (std::string("silo-test-") + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+const fs::path bundled_bvh = silo::test::source_dir() / "data/mocap/bvh/cgspeed-mb/02_01.bvh";
+
+} // namespace
+
+TEST_CASE("silo-mocap: info describes the bundled BVH") {
+    if (!have_tool()) {
+        MESSAGE("silo-mocap not built (SILO_BUILD_TOOLS=OFF): skipping");
+        return;
+    }
+    const auto r = run(std::string("info '") + bundled_bvh.string() + "' --json");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const auto j = nlohmann::json::parse(r.output);
+    CHECK(j["format"] == "bvh");
+    CHECK(j["frames"] == 344);
+    CHECK(j["joints"] == 31);
+    CHECK(j["end_sites"] == 7);
+    CHECK(j["fps"].get<double>() == doctest::Approx(120.0).epsilon(1e-4));
+    CHECK(j["root_offset"] == "add");
+}
+
+TEST_CASE("silo-mocap: positions match the independent reference") {
+    if (!have_tool()) {
+        MESSAGE("silo-mocap not built (SILO_BUILD_TOOLS=OFF): skipping");
+        return;
+    }
+    const fs::path dir = temp_dir("positions");
+    const fs::path out = dir / "02_01.json";
+    const auto r = run(std::string("positions '") + bundled_bvh.string() + "' -o '" + out.string() + "'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const auto j = nlohmann::json::parse(silo::test::read_text(out));
+    CHECK(j["num_frames"] == 344);
+    CHECK(j["frames"].size() == 344);
+    CHECK(j["joints"].size() == 38);
+    // Frame 1 (the first real frame): the root is where the channels put it.
+    CHECK(j["frames"][0][0][0].get<double>() == doctest::Approx(10.4194));
+    const fs::path shared = silo::test::shared_dir();
+    if (shared.empty()) {
+        MESSAGE(silo::test::no_shared_message());
+    } else {
+        const auto ref = nlohmann::json::parse(
+            silo::test::read_text(shared / "data/mocap/reference/cgspeed-mb/02_01.json"));
+        double worst = 0;
+        for (std::size_t f = 0; f < ref["frames"].size(); ++f)
+            for (std::size_t k = 0; k < ref["frames"][f].size(); ++k)
+                for (int a = 0; a < 3; ++a)
+                    worst = std::max(worst, std::abs(ref["frames"][f][k][a].get<double>() -
+                                                     j["frames"][f][k][a].get<double>()));
+        CHECK(worst < 1e-3);
+    }
+    fs::remove_all(dir);
+}
+
+TEST_CASE("silo-mocap: errors say what is wrong and exit non-zero, leaving no output") {
+    if (!have_tool()) {
+        MESSAGE("silo-mocap not built (SILO_BUILD_TOOLS=OFF): skipping");
+        return;
+    }
+    const fs::path dir = temp_dir("errors");
+    SUBCASE("missing file") {
+        const auto r = run(std::string("info '") + (dir / "nope.bvh").string() + "'");
+        CHECK(r.exit_code == 1);
+        CHECK(r.output.find("nope.bvh: cannot open file") != std::string::npos);
+    }
+    SUBCASE("unknown command") {
+        const auto r = run("frobnicate x.bvh");
+        CHECK(r.exit_code == 2);
+        CHECK(r.output.find("unknown command 'frobnicate'") != std::string::npos);
+    }
+    SUBCASE("positions without -o") {
+        const auto r = run(std::string("positions '") + bundled_bvh.string() + "'");
+        CHECK(r.exit_code == 2);
+        CHECK(r.output.find("-o") != std::string::npos);
+    }
+    SUBCASE("a broken file names its line and leaves no output behind") {
+        const fs::path bad = silo::test::data_dir() / "bvh/invalid/short_frame.bvh";
+        const fs::path out = dir / "out.json";
+        const auto r = run(std::string("positions '") + bad.string() + "' -o '" + out.string() + "'");
+        CHECK(r.exit_code == 1);
+        CHECK(r.output.find("short_frame.bvh:19:17: frame 0 has 8 values, expected 9") != std::string::npos);
+        CHECK_FALSE(fs::exists(out));
+        CHECK(fs::is_empty(dir));
+    }
+    SUBCASE("not a mocap file") {
+        const auto r = run(std::string("info '") + (silo::test::source_dir() / "VERSION").string() + "'");
+        CHECK(r.exit_code == 1);
+        CHECK(r.output.find("expected .bvh") != std::string::npos);
+    }
+    SUBCASE("--help") {
+        const auto r = run("--help");
+        CHECK(r.exit_code == 0);
+        CHECK(r.output.find("Examples:") != std::string::npos);
+    }
+    fs::remove_all(dir);
+}
