@@ -12,7 +12,9 @@ option(SILO_BUILD_TESTS "Build the doctest suite" ${SILO_MAIN_PROJECT})
 option(SILO_BUILD_TOOLS "Build the command-line tools" ${SILO_MAIN_PROJECT})
 option(SILO_BUILD_FUZZ "Build the fuzz harnesses (replay mode unless SILO_FUZZ_ENGINE=libfuzzer)" ${SILO_MAIN_PROJECT})
 set(SILO_FUZZ_ENGINE "replay" CACHE STRING "replay or libfuzzer")
+set_property(CACHE SILO_FUZZ_ENGINE PROPERTY STRINGS replay libfuzzer)
 option(SILO_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
+set(SILO_SANITIZE "" CACHE STRING "Sanitizers for every silo target, e.g. address;undefined")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -23,8 +25,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-function(silo_read_list out file)
-  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/lists/${file}" lines)
+# Lines of a list file (path relative to the source dir), without blanks and
+# '#' comments.  Meson reads the same files the same way (meson.build).
+function(silo_read_lines out path)
+  # Re-run CMake when the list changes (others append to the lists).
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${path}")
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/${path}" lines)
   set(result "")
   foreach(l IN LISTS lines)
     string(STRIP "${l}" l)
@@ -35,10 +41,40 @@ function(silo_read_list out file)
   endforeach()
   set(${out} "${result}" PARENT_SCOPE)
 endfunction()
+function(silo_read_list out file)
+  silo_read_lines(result "lists/${file}")
+  set(${out} "${result}" PARENT_SCOPE)
+endfunction()
 
 set(SILO_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 false positive on `"literal" + std::string(...)` at -O2 and above
+  # (GCC bug 105329, fixed in 13).  Same rule in meson.build.
+  list(APPEND SILO_WARNING_FLAGS -Wno-restrict)
+endif()
 if(SILO_WARNINGS_AS_ERRORS)
   list(APPEND SILO_WARNING_FLAGS -Werror)
+endif()
+
+# Sanitizer and fuzzer instrumentation for every target of this project (set
+# before the targets; directory-scoped, so a parent project is not affected).
+if(NOT SILO_FUZZ_ENGINE MATCHES "^(replay|libfuzzer)$")
+  message(FATAL_ERROR "SILO_FUZZ_ENGINE must be replay or libfuzzer, not '${SILO_FUZZ_ENGINE}'")
+endif()
+if(SILO_SANITIZE)
+  list(JOIN SILO_SANITIZE "," silo_sanitizers)
+  add_compile_options(-fsanitize=${silo_sanitizers} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${silo_sanitizers})
+endif()
+if(SILO_BUILD_FUZZ AND SILO_FUZZ_ENGINE STREQUAL "libfuzzer")
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SILO_FUZZ_ENGINE=libfuzzer needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Coverage instrumentation on everything (so the parsers guide the fuzzer);
+  # the fuzzer runtime and its main() are linked into the fuzz targets only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # --- silo::core: the header-only core -----------------------------------------
@@ -61,12 +97,17 @@ target_link_libraries(silo_formats PUBLIC silo_core)
 target_compile_options(silo_formats PRIVATE ${SILO_WARNING_FLAGS})
 
 # --- tools ---------------------------------------------------------------------
+# Tools go to <build>/tools, which is SILO_TOOLS_DIR in the tests (Meson: the
+# same, through tools/meson.build).  The tests run them, so tests imply tools.
+if(SILO_BUILD_TESTS AND NOT SILO_BUILD_TOOLS)
+  message(STATUS "silo: building the tools anyway, because the tests run them")
+  set(SILO_BUILD_TOOLS ON)
+endif()
+set(SILO_TOOLS_OUTPUT_DIR "${PROJECT_BINARY_DIR}/tools")
+set(SILO_TOOL_TARGETS "")
 if(SILO_BUILD_TOOLS)
-  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/lists/tools.txt" tool_lines)
+  silo_read_list(tool_lines tools.txt)
   foreach(l IN LISTS tool_lines)
-    if(l STREQUAL "" OR l MATCHES "^#")
-      continue()
-    endif()
     string(REGEX REPLACE "[ \t]+" ";" parts "${l}")
     list(GET parts 0 tool_name)
     list(GET parts 1 tool_main)
@@ -74,13 +115,16 @@ if(SILO_BUILD_TOOLS)
     target_link_libraries(${tool_name} PRIVATE silo_formats)
     target_include_directories(${tool_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
     target_compile_options(${tool_name} PRIVATE ${SILO_WARNING_FLAGS})
-    set_target_properties(${tool_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)
+    set_target_properties(${tool_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${SILO_TOOLS_OUTPUT_DIR}")
+    list(APPEND SILO_TOOL_TARGETS ${tool_name})
   endforeach()
 endif()
 
 # --- tests ---------------------------------------------------------------------
-if(SILO_BUILD_TESTS)
+if(SILO_BUILD_TESTS OR SILO_BUILD_FUZZ)
   enable_testing()
+endif()
+if(SILO_BUILD_TESTS)
   find_package(doctest REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
   silo_read_list(SILO_TEST_SOURCES tests.txt)
@@ -91,6 +135,37 @@ if(SILO_BUILD_TESTS)
   # Absolute paths, so tests never depend on the working directory.
   target_compile_definitions(silo-tests PRIVATE
     SILO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    SILO_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+    SILO_TOOLS_DIR="${SILO_TOOLS_OUTPUT_DIR}")
+  if(SILO_TOOL_TARGETS)
+    add_dependencies(silo-tests ${SILO_TOOL_TARGETS})
+  endif()
   add_test(NAME silo-tests COMMAND silo-tests)
+  set_tests_properties(silo-tests PROPERTIES TIMEOUT 900)
+endif()
+
+# --- fuzz harnesses ----------------------------------------------------------------
+# One target per line of fuzz/targets.txt: fuzz_NAME from fuzz/fuzz_NAME.cpp.
+# replay: linked with fuzz/replay_main.cpp (any compiler); the test
+# fuzz_NAME_corpus runs the seed corpus fuzz/corpus/NAME through it.
+# libfuzzer: a real fuzzer (clang, -fsanitize=fuzzer,address,undefined); the
+# same test runs the corpus once (-runs=0).  scripts/test.sh --fuzz runs them.
+if(SILO_BUILD_FUZZ)
+  silo_read_lines(SILO_FUZZ_TARGETS fuzz/targets.txt)
+  foreach(name IN LISTS SILO_FUZZ_TARGETS)
+    set(target fuzz_${name})
+    set(corpus "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name}")
+    if(SILO_FUZZ_ENGINE STREQUAL "libfuzzer")
+      add_executable(${target} fuzz/${target}.cpp)
+      target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+      add_test(NAME ${target}_corpus COMMAND ${target} -runs=0 "${corpus}")
+    else()
+      add_executable(${target} fuzz/${target}.cpp fuzz/replay_main.cpp)
+      add_test(NAME ${target}_corpus COMMAND ${target} "${corpus}")
+    endif()
+    target_link_libraries(${target} PRIVATE silo_formats)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+    target_compile_options(${target} PRIVATE ${SILO_WARNING_FLAGS})
+    set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/fuzz")
+    set_tests_properties(${target}_corpus PROPERTIES TIMEOUT 300)
+  endforeach()
 endif()
