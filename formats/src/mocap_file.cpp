@@ -2,10 +2,7 @@
 #include "silo/io/mocap_file.hpp"
 
 #include "silo/io/bvh.hpp"
-#if __has_include("silo/io/asf_amc.hpp")
 #include "silo/io/asf_amc.hpp"
-#define SILO_HAVE_ASF_AMC 1
-#endif
 
 #include <algorithm>
 #include <filesystem>
@@ -55,7 +52,6 @@ parse_result read_mocap_file(const std::string& path, motion& out, const mocap_f
     const std::string e = lower_extension(path);
     if (e == ".bvh") return read_bvh_file(path, out);
     if (e == ".amc") {
-#ifdef SILO_HAVE_ASF_AMC
         const std::string asf = options.asf_path.empty() ? find_asf_for(path) : options.asf_path;
         if (asf.empty()) {
             parse_result r;
@@ -70,9 +66,6 @@ parse_result read_mocap_file(const std::string& path, motion& out, const mocap_f
         amc_options ao;
         ao.frame_time = options.amc_frame_time;
         return read_amc_file(path, skel, out, ao);
-#else
-        (void)options;
-#endif
     }
     parse_result r;
     r.status = parse_status::io_error;

@@ -140,3 +140,24 @@ TEST_CASE("silo-mocap: errors say what is wrong and exit non-zero, leaving no ou
     }
     fs::remove_all(dir);
 }
+
+TEST_CASE("silo-mocap: an AMC finds its ASF beside it") {
+    if (!have_tool()) {
+        MESSAGE("silo-mocap not built (SILO_BUILD_TOOLS=OFF): skipping");
+        return;
+    }
+    const fs::path amc = silo::test::source_dir() / "data/mocap/asf-amc/09/09_06.amc";
+    const auto r = run(std::string("info '") + amc.string() + "' --json");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const auto j = nlohmann::json::parse(r.output);
+    CHECK(j["format"] == "asf/amc");
+    CHECK(j["frames"] == 141);
+    CHECK(j["meters_per_unit"].get<double>() == doctest::Approx(0.0254 / 0.45));
+    // Without a skeleton beside it, the message says what to do.
+    const fs::path dir = temp_dir("lonely-amc");
+    fs::copy_file(amc, dir / "09_06.amc");
+    const auto r2 = run(std::string("info '") + (dir / "09_06.amc").string() + "'");
+    CHECK(r2.exit_code == 1);
+    CHECK(r2.output.find("--asf") != std::string::npos);
+    fs::remove_all(dir);
+}
