@@ -71,7 +71,7 @@ Eigen::Matrix3d rot(int axis, double deg) {
 TEST_CASE("asf/amc: every shared ASF/AMC pair parses") {
     const fs::path dir = mocap_dir();
     if (dir.empty()) {
-        MESSAGE(silo::test::no_shared_message());
+        MESSAGE(std::string(silo::test::no_shared_message()));
         return;
     }
     // Frame counts from the shared data's README (independent of this reader).
@@ -151,7 +151,7 @@ bool dropped_by_cgspeed(const std::string& bone) { return bone == "thorax" || bo
 TEST_CASE("asf/amc: positions match the cgspeed-mb BVH twins (02_01, 01_01, 05_20)") {
     const fs::path dir = mocap_dir();
     if (dir.empty()) {
-        MESSAGE(silo::test::no_shared_message());
+        MESSAGE(std::string(silo::test::no_shared_message()));
         return;
     }
     for (const auto& subject_trial : {std::pair<std::string, std::string>{"02", "02_01"}, {"01", "01_01"}, {"05", "05_20"}}) {
@@ -246,7 +246,7 @@ TEST_CASE("asf/amc: positions match the cgspeed-mb BVH twins (02_01, 01_01, 05_2
 TEST_CASE("asf/amc: positions match the mb75-asfnames BVH twin (16_15, centimetres)") {
     const fs::path dir = mocap_dir();
     if (dir.empty()) {
-        MESSAGE(silo::test::no_shared_message());
+        MESSAGE(std::string(silo::test::no_shared_message()));
         return;
     }
     const loaded l = load_trial(dir, "16", "16_15");
@@ -631,7 +631,7 @@ TEST_CASE("asf/amc: write_bvh folds the axis and read_bvh gives the same world p
     }
     const fs::path dir = mocap_dir();
     if (dir.empty()) {
-        MESSAGE(silo::test::no_shared_message());
+        MESSAGE(std::string(silo::test::no_shared_message()));
         return;
     }
     for (const auto& subject_trial : {std::pair<std::string, std::string>{"02", "02_01"}, {"05", "05_20"}, {"135", "135_06"}}) {
