@@ -32,7 +32,7 @@ inline std::filesystem::path shared_dir() {
 }
 
 /// Message for MESSAGE() when a shared-data case is skipped.
-inline const char* no_shared_message() {
+inline std::string no_shared_message() {
     return "../shared not found (set SILO_SHARED_DIR): skipping the cases that use the shared CMU data";
 }
 
