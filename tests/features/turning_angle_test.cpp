@@ -144,6 +144,8 @@ TEST_CASE("features: turning_angle - distance to itself is 0, to a rotated copy 
     CHECK(d20 > 0.25f);   // orientation does (gravity): not rotation invariant
     CHECK(d90 > 0.5f);
     CHECK(d_big < d20);
+    // With absolute angles a rotation by alpha shifts the whole trace by about alpha.
+    CHECK(d20 == doctest::Approx(20 * pi / 180).epsilon(0.15));
     CHECK(silo::turning_distance(rot20, base) == d20); // symmetric
 }
 

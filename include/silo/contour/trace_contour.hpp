@@ -34,7 +34,7 @@ enum class trace_status : std::uint8_t {
     empty,               ///< no foreground pixel: nothing traced, length 0
     capacity_exceeded,   ///< the output held `written` < `length` points (the first ones)
     workspace_too_small, ///< workspace smaller than trace_contour_workspace_bytes(W, H)
-    bad_view,            ///< the mask view is not valid (negative size, short stride, null data)
+    bad_view,            ///< the mask view is not valid (negative size, short stride, null data, > 2^31 - 1 pixels)
     not_closed,          ///< the trace did not return to its start (cannot happen; reported instead of looping)
 };
 
@@ -124,7 +124,8 @@ constexpr std::size_t trace_contour_capacity_bound(int width, int height) noexce
 /// @return ok, empty, capacity_exceeded (length = full L), workspace_too_small, bad_view
 inline trace_result trace_contour(mask_view mask, std::span<std::byte> workspace, std::span<point2i> out) noexcept {
     trace_result r{};
-    if (!mask.is_valid()) {
+    // Raster indices are kept in int32.
+    if (!mask.is_valid() || mask.pixel_count() > static_cast<std::size_t>(INT32_MAX)) {
         r.status = trace_status::bad_view;
         return r;
     }

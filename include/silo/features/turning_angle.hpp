@@ -1,24 +1,21 @@
 // silo/features/turning_angle.hpp - the turning-angle trace of a silhouette border (§2.2).
 //
-// What: resamples a closed contour to N points equally spaced along its arc
-//   length (starting at contour[0]: trace_contour() puts the topmost pixel
-//   there and runs clockwise) and records the tangent angle at each point.
-//   N = trace.size(): 128 by default (turning_angle_default_samples); the
-//   paper uses about 150; any 4 <= N <= turning_angle_max_samples works.
-// Angles: theta = atan2(dy, dx) in IMAGE coordinates (y down), i.e. measured
-//   from +x turning clockwise on screen.  The tangent at sample i is the
-//   direction of q[i+k] - q[i-k] (central difference, k = tangent_span), which
-//   is exact on a circle and smooths the 45-degree pixel staircase.  The trace
-//   is unwrapped (each step taken in (-pi, pi], so a hairpin counts as a
-//   clockwise turn) and so is continuous: over a clockwise loop it RISES by
-//   +2*pi (a counterclockwise loop would fall by 2*pi).
-// Normalisation: arc length is normalised (sample i sits at s = i/N), so the
-//   trace ignores scale and position.  By default the absolute angle is kept
-//   (theta[0] in (-pi, pi]): gravity makes orientation significant, and the
-//   paper's metric is deliberately not rotation invariant.  subtract_start /
-//   subtract_mean make theta[0] / the mean zero instead.
+// What: resamples a closed contour to N points equally spaced in arc length,
+//   from contour[0] (trace_contour() puts the topmost pixel there and runs
+//   clockwise), and records the tangent angle at each.  N = trace.size(): 128
+//   by default, about 150 in the paper, any 4..turning_angle_max_samples.
+// Angles: theta = atan2(dy, dx) in IMAGE coordinates (y down), i.e. from +x
+//   turning clockwise on screen.  Tangent i = direction of q[i+k] - q[i-k]
+//   (k = tangent_span): exact on a circle, and it smooths the pixel staircase.
+//   Unwrapped, each step in (-pi, pi] (a hairpin counts as a clockwise turn),
+//   so the trace is continuous and RISES by +2*pi over a clockwise loop.
+// Normalisation: arc length is normalised (sample i at s = i/N), so scale and
+//   position drop out.
+//   The absolute angle is kept by default (theta[0] in (-pi, pi]): gravity
+//   makes orientation significant and the paper's metric is deliberately not
+//   rotation invariant; subtract_start / subtract_mean zero theta[0] / the mean.
 // Distance: turning_distance(a, b) = integral over s in [0,1) of
-//   |theta_a(s) - theta_b(s)|, the L1 area between the traces (rectangle rule), in radians.
+//   |theta_a - theta_b|, the L1 area between the traces, in radians.
 // Complexity: O(L + N).  Memory: N points on the stack (<= 4 KiB), no heap.
 // Errors: turning_status (empty_input, bad_count, bad_option, degenerate).
 #ifndef SILO_FEATURES_TURNING_ANGLE_HPP_INCLUDED
