@@ -1,5 +1,5 @@
 // silo/features/silhouette_descriptor.hpp - what lookup needs of one silhouette,
-// in 256 bytes: the record stored per view in a .silo library and computed
+// in 248 bytes: the record stored per view in a .silo library and computed
 // for every observed frame.
 //
 // What (paper §2.2):
@@ -8,7 +8,7 @@
 //     2*pi*i/128 in steps of 2*pi/128 (~0.049 rad), offset by 128, so that the
 //     L1 distance of two traces is a plain sum of absolute byte differences
 //     (one SAD instruction per 32 bytes) times the step;
-//   * border[60]: 60 border points equally spaced along the contour, from the
+//   * border[56]: 56 border points equally spaced along the contour, from the
 //     topmost point, in the silhouette's normalised frame (origin: the centre
 //     of its bounding box, unit: its height) in steps of 1/200 of the height,
 //     clamped to +-127 (+-0.635 heights) - the chamfer's sample points (Eq. 1);
@@ -38,11 +38,12 @@
 namespace silo {
 
 inline constexpr std::size_t descriptor_turning_samples = 128;
-inline constexpr std::size_t descriptor_border_points = 60;
+inline constexpr std::size_t descriptor_border_points = 56;
 inline constexpr float descriptor_turning_step = static_cast<float>(2.0 * std::numbers::pi / 128.0);
 inline constexpr float descriptor_border_step = 1.0f / 200.0f;
 
-/// The 256-byte per-view record (layout is part of the .silo format, version 1).
+/// The 248-byte per-view record (layout is part of the .silo format, version 1).  248, not 256:
+/// with the per-pose records a library then stays under 256 bytes per stored view.
 struct silhouette_descriptor {
     std::uint8_t turning[descriptor_turning_samples]; ///< 128 + round((theta_i - 2 pi i / 128) / step)
     std::int8_t border[descriptor_border_points][2];  ///< (x, y) in 1/200 heights from the box centre, y down
@@ -51,7 +52,7 @@ struct silhouette_descriptor {
     std::uint16_t height = 0;   ///< bounding-box height in frame units
     std::uint16_t flags = 0;    ///< reserved, 0
 };
-static_assert(sizeof(silhouette_descriptor) == 256, "a stored view is 256 bytes");
+static_assert(sizeof(silhouette_descriptor) == 248, "a stored view is 248 bytes");
 
 /// Where a silhouette sits in its image: bounding-box centre and height, pixels
 /// (continuous coordinates: pixel (i, j) has its centre at (i + 0.5, j + 0.5)).

@@ -1,0 +1,225 @@
+// silo-pack: build a silhouette library (.silo) from motion capture, or
+// inspect one.
+//
+//   silo-pack MOCAP... -o LIB.silo [options]
+//   silo-pack --inspect LIB.silo
+#include "common/cli.hpp"
+
+#include "silo/io/library_builder.hpp"
+#include "silo/io/mocap_file.hpp"
+#include "silo/io/silo_file_writer.hpp"
+#include "silo/library/pose_library.hpp"
+#include "silo/library/silo_file.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr const char* tool = "silo-pack";
+
+void print_help() {
+    std::printf(
+        "silo-pack - build a silhouette library from motion capture, or inspect one\n\n"
+        "Usage:\n"
+        "  silo-pack MOCAP... -o LIB.silo [options]   MOCAP: .bvh or .amc files, or folders of them\n"
+        "  silo-pack --inspect LIB.silo                 print the library's figures as JSON (exit 1 if invalid)\n\n"
+        "Options:\n"
+        "  --threshold MM       keep a pose only if some body point moves more than MM millimetres\n"
+        "                       from every pose kept so far (default 50)\n"
+        "  --azimuths N         views per elevation, evenly spaced from 0 (default 36: 10-degree steps)\n"
+        "  --elevations LIST    comma-separated elevations in degrees (default 0)\n"
+        "  --height PX          height of the standard figure in the renders (default 128)\n"
+        "  --shape S            normal, thin or heavy (default normal)\n"
+        "  --threads N          worker threads (default: all cores)\n"
+        "  --asf SKEL.asf       skeleton for AMC files that have none beside them\n"
+        "  --quiet              no progress bar or summary\n\n"
+        "Examples:\n"
+        "  silo-pack data/mocap -o default.silo\n"
+        "  silo-pack walk.bvh run.amc --threshold 30 --elevations 0,15 -o walk-run.silo\n"
+        "  silo-pack --inspect default.silo\n");
+}
+
+int inspect(const std::string& path) {
+    silo::io::mapped_file mf;
+    std::string err;
+    if (!mf.open(path, err)) return silo::cli::fail(tool, err);
+    silo::silo_file_view file;
+    if (const silo::silo_file_error e = silo::silo_file_view::open(mf.data(), mf.size(), file))
+        return silo::cli::fail(tool, silo::io::describe(e, path));
+    silo::pose_library_view lib;
+    if (const silo::library_error e = silo::pose_library_view::open(file, lib))
+        return silo::cli::fail(tool, path + ": " + e.message);
+    const auto& h = lib.header();
+    std::string s = "{\"file\": ";
+    silo::cli::append_json_string(s, path);
+    s += ", \"poses\": " + std::to_string(h.pose_count);
+    s += ", \"views_per_pose\": " + std::to_string(h.views_per_pose);
+    s += ", \"views\": " + std::to_string(h.view_count);
+    s += ", \"trials\": " + std::to_string(h.trial_count);
+    s += ", \"bytes_per_view\": ";
+    silo::cli::append_double(s, h.view_count ? double(mf.size()) / h.view_count : 0.0, 6);
+    s += ", \"descriptor_bytes\": " + std::to_string(h.descriptor_bytes);
+    s += ", \"file_bytes\": " + std::to_string(mf.size());
+    s += ", \"render_height_px\": ";
+    silo::cli::append_double(s, h.render_height_px, 6);
+    s += ", \"prune_threshold_mm\": ";
+    silo::cli::append_double(s, h.prune_threshold_m * 1000.0, 6);
+    s += ", \"sections\": [";
+    for (std::uint32_t i = 0; i < file.section_count(); ++i) {
+        const silo::silo_section sec = file.section(i);
+        char tag[5] = {char(sec.tag & 0xFF), char((sec.tag >> 8) & 0xFF), char((sec.tag >> 16) & 0xFF), char(sec.tag >> 24), 0};
+        s += i ? ", {\"tag\": " : "{\"tag\": ";
+        silo::cli::append_json_string(s, tag);
+        s += ", \"bytes\": " + std::to_string(sec.size) + ", \"count\": " + std::to_string(sec.count) + "}";
+    }
+    s += "]";
+    if (!lib.metadata().empty()) {
+        std::string meta(lib.metadata());
+        while (!meta.empty() && (meta.back() == '\n' || meta.back() == ' ')) meta.pop_back();
+        s += ", \"metadata\": " + meta; // written by silo-pack as JSON
+    }
+    s += "}\n";
+    std::fputs(s.c_str(), stdout);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::vector<std::string> inputs;
+    std::string out, inspect_path;
+    bool quiet = false;
+    silo::io::library_build_options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&](const char* what) -> const char* {
+            if (i + 1 >= argc) return nullptr;
+            (void)what;
+            return argv[++i];
+        };
+        auto number = [&](double& dst) -> bool {
+            const char* v = value(a.c_str());
+            if (!v) return false;
+            char* end = nullptr;
+            dst = std::strtod(v, &end);
+            return end && *end == '\0' && std::isfinite(dst);
+        };
+        if (a == "-h" || a == "--help") {
+            print_help();
+            return 0;
+        } else if (a == "--inspect") {
+            const char* v = value("file");
+            if (!v) return silo::cli::usage_error(tool, "--inspect needs LIB.silo");
+            inspect_path = v;
+        } else if (a == "-o" || a == "--output") {
+            const char* v = value("file");
+            if (!v) return silo::cli::usage_error(tool, "-o needs LIB.silo");
+            out = v;
+        } else if (a == "--threshold") {
+            double mm;
+            if (!number(mm) || mm < 0) return silo::cli::usage_error(tool, "--threshold needs millimetres >= 0");
+            o.prune_threshold_m = mm / 1000.0;
+        } else if (a == "--azimuths") {
+            double n;
+            if (!number(n) || n < 1 || n > 3600 || n != std::floor(n)) return silo::cli::usage_error(tool, "--azimuths needs 1..3600");
+            o.azimuth_count = int(n);
+        } else if (a == "--height") {
+            double h;
+            if (!number(h) || h < 16 || h > 2048) return silo::cli::usage_error(tool, "--height needs 16..2048 pixels");
+            o.render_height_px = h;
+        } else if (a == "--threads") {
+            double n;
+            if (!number(n) || n < 0 || n > 1024) return silo::cli::usage_error(tool, "--threads needs 0..1024");
+            o.threads = unsigned(n);
+        } else if (a == "--elevations") {
+            const char* v = value("list");
+            if (!v) return silo::cli::usage_error(tool, "--elevations needs a list, e.g. 0,15");
+            o.elevations_deg.clear();
+            std::string list = v;
+            std::size_t pos = 0;
+            while (pos <= list.size()) {
+                const std::size_t comma = list.find(',', pos);
+                const std::string item = list.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+                char* end = nullptr;
+                const double e = std::strtod(item.c_str(), &end);
+                if (item.empty() || !end || *end != '\0' || !(e >= -89 && e <= 89))
+                    return silo::cli::usage_error(tool, "--elevations: '" + item + "' is not an angle in -89..89");
+                o.elevations_deg.push_back(e);
+                if (comma == std::string::npos) break;
+                pos = comma + 1;
+            }
+        } else if (a == "--shape") {
+            const char* v = value("shape");
+            const std::string sh = v ? v : "";
+            if (sh == "normal") o.shape = silo::body_shape::normal;
+            else if (sh == "thin") o.shape = silo::body_shape::thin;
+            else if (sh == "heavy") o.shape = silo::body_shape::heavy;
+            else return silo::cli::usage_error(tool, "--shape needs normal, thin or heavy");
+        } else if (a == "--asf") {
+            const char* v = value("file");
+            if (!v) return silo::cli::usage_error(tool, "--asf needs SKEL.asf");
+            o.asf_path = v;
+        } else if (a == "--quiet" || a == "-q") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
+        } else {
+            inputs.push_back(a);
+        }
+    }
+    if (!inspect_path.empty()) {
+        if (!inputs.empty() || !out.empty()) return silo::cli::usage_error(tool, "--inspect takes only LIB.silo");
+        return inspect(inspect_path);
+    }
+    if (inputs.empty()) return silo::cli::usage_error(tool, "no motion-capture input given");
+    if (out.empty()) return silo::cli::usage_error(tool, "missing -o LIB.silo");
+    const std::vector<std::string> files = silo::io::expand_mocap_paths(inputs);
+    if (files.empty()) return silo::cli::fail(tool, "no .bvh or .amc files found in the inputs");
+
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string stage;
+    silo::cli::progress* bar = nullptr;
+    silo::cli::progress bars[3] = {silo::cli::progress("reading  ", files.size(), quiet),
+                                   silo::cli::progress("pruning  ", 1, quiet), silo::cli::progress("rendering", 1, quiet)};
+    (void)bar;
+    o.progress = [&](const char* st, std::size_t done, std::size_t total) {
+        const int k = std::strcmp(st, "reading") == 0 ? 0 : std::strcmp(st, "pruning") == 0 ? 1 : 2;
+        if (stage != st) {
+            for (int j = 0; j < k; ++j) bars[j].finish();
+            bars[k] = silo::cli::progress(k == 0 ? "reading  " : k == 1 ? "pruning  " : "rendering", total, quiet);
+            stage = st;
+        }
+        bars[k].update(done);
+    };
+    silo::io::built_library lib;
+    std::string err;
+    if (!silo::io::build_library(files, o, lib, err)) return silo::cli::fail(tool, err);
+    for (auto& b : bars) b.finish();
+    const std::vector<unsigned char> bytes = silo::io::serialize_library(lib, o);
+    if (!silo::cli::write_file_atomic(out, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), err))
+        return silo::cli::fail(tool, err);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!quiet) {
+        std::size_t frames = 0;
+        for (const auto& t : lib.trials) frames += t.frames;
+        std::fprintf(stderr, "%s: %zu trials, %zu frames read, %zu poses kept (threshold %.0f mm)\n", tool,
+                     lib.trials.size(), frames, lib.poses.size(), o.prune_threshold_m * 1000);
+        for (const auto& t : lib.trials)
+            std::fprintf(stderr, "  %-40s %6zu frames  %5zu poses kept\n", t.file.c_str(), t.frames, t.poses_kept);
+        std::fprintf(stderr, "%s: %zu views (%zu per pose), %.1f bytes per view, %zu bytes in %s\n", tool, lib.views.size(),
+                     lib.directions.size(), lib.views.empty() ? 0.0 : double(bytes.size()) / double(lib.views.size()),
+                     bytes.size(), out.c_str());
+        if (lib.clipped_views || lib.empty_views)
+            std::fprintf(stderr, "%s: warning: %zu views touched the render border, %zu were empty\n", tool, lib.clipped_views,
+                         lib.empty_views);
+        std::fprintf(stderr, "%s: %.2f s (reading %.2f, pruning %.2f, rendering %.2f)\n", tool, secs, lib.seconds_reading,
+                     lib.seconds_pruning, lib.seconds_rendering);
+    }
+    return 0;
+}

@@ -1,0 +1,296 @@
+// silo-render: render a motion-capture trial as a sequence of silhouette masks
+// with ground truth - the input of the paper's synthetic experiment (§3.1).
+//
+//   silo-render MOCAP -o DIR [--azimuth A] [--elevation E] [--figure-height PX]
+//               [--size WxH] [--every K] [--start F] [--frames N]
+//               [--shape normal|thin|heavy] [--noise P] [--seed S]
+//
+// The trial is retargeted onto the standard body model (so the rendered
+// figure is the library's figure, in the chosen shape) and moved along the
+// captured root trajectory, scaled with the figure.  DIR gets mask_00000.png,
+// ... (0/255) and truth.json: per frame the 38 true parameters and the 20
+// points of interest in the points20.json layout (pixels; x right, y down,
+// origin at the top-left corner of the top-left pixel, depth along the line of
+// sight, positive away from the camera).
+#include "common/cli.hpp"
+
+#include "silo/body/body_model.hpp"
+#include "silo/body/body_shapes.hpp"
+#include "silo/body/ortho_camera.hpp"
+#include "silo/body/points_of_interest.hpp"
+#include "silo/body/pose_parameters.hpp"
+#include "silo/body/render_silhouette.hpp"
+#include "silo/io/image_io.hpp"
+#include "silo/io/mocap_file.hpp"
+#include "silo/io/mocap_landmarks.hpp"
+#include "silo/io/motion_retarget.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr const char* tool = "silo-render";
+
+void print_help() {
+    std::printf(
+        "silo-render - render a mocap trial as silhouette masks with ground truth (paper §3.1)\n\n"
+        "Usage:\n  silo-render MOCAP -o DIR [options]\n\n"
+        "Options:\n"
+        "  --azimuth A         camera azimuth in degrees about the vertical (default 90: the performer's left side)\n"
+        "  --elevation E       camera elevation in degrees (default 0)\n"
+        "  --figure-height PX  height of the standing figure in pixels (default 150)\n"
+        "  --size WxH          image size (default 320x240)\n"
+        "  --every K           use every K-th mocap frame (default 4: 120 fps capture -> 30 fps)\n"
+        "  --start F           first mocap frame (default 0)\n"
+        "  --frames N          number of output frames (default: to the end)\n"
+        "  --shape S           normal, thin or heavy body (default normal)\n"
+        "  --noise P           flip each pixel with probability P (segmentation noise, default 0)\n"
+        "  --seed S            random seed for --noise (default 1)\n"
+        "  --asf SKEL.asf      skeleton for an AMC file that has none beside it\n"
+        "  --sheet N           instead of a sequence: frame --start from N azimuths (from --azimuth, evenly\n"
+        "                      spaced), as one contact-sheet PNG DIR/views.png (a check of the renderer)\n"
+        "  --quiet             no progress bar or summary\n\n"
+        "Example:\n  silo-render 16_15.amc -o out/walk-side --frames 100\n");
+}
+
+bool parse_size(const std::string& s, int& w, int& h) {
+    const auto x = s.find('x');
+    if (x == std::string::npos) return false;
+    char* e1 = nullptr;
+    char* e2 = nullptr;
+    const long a = std::strtol(s.substr(0, x).c_str(), &e1, 10), b = std::strtol(s.substr(x + 1).c_str(), &e2, 10);
+    if (!e1 || *e1 || !e2 || *e2 || a < 8 || b < 8 || a > 8192 || b > 8192) return false;
+    w = int(a);
+    h = int(b);
+    return true;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::string input, out_dir, asf;
+    double azimuth_deg = 90, elevation_deg = 0, figure_h = 150, noise = 0;
+    int width = 320, height = 240;
+    long every = 4, start = 0, frames = -1, seed = 1, sheet = 0;
+    bool quiet = false;
+    silo::body_shape shape = silo::body_shape::normal;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+        auto num = [&](double& d, double lo, double hi) {
+            const char* v = need();
+            if (!v) return false;
+            char* e = nullptr;
+            d = std::strtod(v, &e);
+            return e && !*e && d >= lo && d <= hi;
+        };
+        auto inum = [&](long& d, long lo, long hi) {
+            double x;
+            if (!num(x, double(lo), double(hi)) || x != std::floor(x)) return false;
+            d = long(x);
+            return true;
+        };
+        if (a == "-h" || a == "--help") {
+            print_help();
+            return 0;
+        } else if (a == "-o" || a == "--output") {
+            const char* v = need();
+            if (!v) return silo::cli::usage_error(tool, "-o needs DIR");
+            out_dir = v;
+        } else if (a == "--azimuth") {
+            if (!num(azimuth_deg, -3600, 3600)) return silo::cli::usage_error(tool, "--azimuth needs degrees");
+        } else if (a == "--elevation") {
+            if (!num(elevation_deg, -89, 89)) return silo::cli::usage_error(tool, "--elevation needs degrees in -89..89");
+        } else if (a == "--figure-height") {
+            if (!num(figure_h, 8, 4096)) return silo::cli::usage_error(tool, "--figure-height needs 8..4096 pixels");
+        } else if (a == "--size") {
+            const char* v = need();
+            if (!v || !parse_size(v, width, height)) return silo::cli::usage_error(tool, "--size needs WxH, e.g. 320x240");
+        } else if (a == "--every") {
+            if (!inum(every, 1, 1000)) return silo::cli::usage_error(tool, "--every needs 1..1000");
+        } else if (a == "--start") {
+            if (!inum(start, 0, 100000000)) return silo::cli::usage_error(tool, "--start needs a frame >= 0");
+        } else if (a == "--frames") {
+            if (!inum(frames, 1, 100000000)) return silo::cli::usage_error(tool, "--frames needs N >= 1");
+        } else if (a == "--noise") {
+            if (!num(noise, 0, 1)) return silo::cli::usage_error(tool, "--noise needs a probability 0..1");
+        } else if (a == "--sheet") {
+            if (!inum(sheet, 1, 360)) return silo::cli::usage_error(tool, "--sheet needs 1..360 views");
+        } else if (a == "--seed") {
+            if (!inum(seed, 0, 1L << 40)) return silo::cli::usage_error(tool, "--seed needs an integer");
+        } else if (a == "--shape") {
+            const char* v = need();
+            const std::string s = v ? v : "";
+            if (s == "normal") shape = silo::body_shape::normal;
+            else if (s == "thin") shape = silo::body_shape::thin;
+            else if (s == "heavy") shape = silo::body_shape::heavy;
+            else return silo::cli::usage_error(tool, "--shape needs normal, thin or heavy");
+        } else if (a == "--asf") {
+            const char* v = need();
+            if (!v) return silo::cli::usage_error(tool, "--asf needs SKEL.asf");
+            asf = v;
+        } else if (a == "--quiet" || a == "-q") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            return silo::cli::usage_error(tool, "more than one input file");
+        }
+    }
+    if (input.empty()) return silo::cli::usage_error(tool, "missing MOCAP input");
+    if (out_dir.empty()) return silo::cli::usage_error(tool, "missing -o DIR");
+
+    silo::io::motion m;
+    silo::io::mocap_file_options mo;
+    mo.asf_path = asf;
+    if (const auto r = silo::io::read_mocap_file(input, m, mo); !r) return silo::cli::fail(tool, r.description());
+    silo::io::mocap_landmark_map map;
+    std::string err;
+    if (!silo::io::map_landmarks(m, map, err)) return silo::cli::fail(tool, input + ": " + err);
+    std::vector<silo::landmark_set> lms;
+    silo::io::motion_landmarks(m, map, lms);
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    std::vector<silo::pose_vector> poses;
+    silo::io::retarget_frames(dims, lms, poses);
+    if (poses.empty() || std::size_t(start) >= poses.size())
+        return silo::cli::fail(tool, input + ": no frames at or after --start " + std::to_string(start));
+    const double unit_m = silo::io::standard_height_scale(lms); // metres per file unit for the standard figure
+
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) return silo::cli::fail(tool, "cannot create " + out_dir + ": " + ec.message());
+
+    const double scale = figure_h / dims.stature;
+    const double az = azimuth_deg * std::numbers::pi / 180.0, el = elevation_deg * std::numbers::pi / 180.0;
+    silo::ortho_camera cam{az, el, scale, 0.5 * width, 0.5 * height};
+    const Eigen::Vector3d pelvis0 = lms[std::size_t(start)].points[silo::index(silo::point_of_interest::pelvis)] * unit_m;
+    std::vector<std::uint8_t> mask(std::size_t(width) * height);
+    std::mt19937_64 rng{static_cast<std::uint64_t>(seed)};
+    std::bernoulli_distribution flip(noise);
+
+    if (sheet > 0) {
+        // One pose from many azimuths, in a grid with 2-pixel grey gutters.
+        const int cols = int(std::ceil(std::sqrt(double(sheet))));
+        const int rows = int((sheet + cols - 1) / cols);
+        const int gw = cols * (width + 2) + 2, gh = rows * (height + 2) + 2;
+        std::vector<std::uint8_t> grid(std::size_t(gw) * gh, 96);
+        silo::body_pose_frames fk;
+        silo::forward_kinematics(dims, poses[std::size_t(start)], fk);
+        std::array<silo::part_shape, silo::body_part_count> shapes;
+        silo::body_part_shapes(dims, fk, shapes, shape);
+        for (long v = 0; v < sheet; ++v) {
+            std::fill(mask.begin(), mask.end(), std::uint8_t(0));
+            silo::ortho_camera c2 = cam;
+            c2.azimuth = az + 2.0 * std::numbers::pi * double(v) / double(sheet);
+            silo::render_silhouette(shapes, c2, {mask.data(), width, height});
+            const int ox = 2 + int(v % cols) * (width + 2), oy = 2 + int(v / cols) * (height + 2);
+            for (int y = 0; y < height; ++y)
+                for (int x = 0; x < width; ++x) grid[std::size_t(oy + y) * gw + ox + x] = mask[std::size_t(y) * width + x];
+        }
+        std::string png;
+        if (!silo::io::encode_png(grid.data(), gw, gh, 1, gw, png)) return silo::cli::fail(tool, "PNG encoding failed");
+        const std::string path = (std::filesystem::path(out_dir) / "views.png").string();
+        if (!silo::cli::write_file_atomic(path, png, err)) return silo::cli::fail(tool, err);
+        if (!quiet) std::fprintf(stderr, "%s: wrote %ld views of frame %ld to %s\n", tool, sheet, start, path.c_str());
+        return 0;
+    }
+
+    std::size_t count = 0;
+    for (long f = start; f < long(poses.size()) && (frames < 0 || long(count) < frames); f += every) ++count;
+    std::string truth = "{\"names\": [";
+    for (std::size_t k = 0; k < silo::point_count; ++k) {
+        if (k) truth += ", ";
+        silo::cli::append_json_string(truth, silo::point_names[k]);
+    }
+    truth += "], \"units\": \"px\",\n \"source\": ";
+    silo::cli::append_json_string(truth, std::filesystem::path(input).filename().string());
+    truth += ", \"azimuth_deg\": ";
+    silo::cli::append_double(truth, azimuth_deg);
+    truth += ", \"elevation_deg\": ";
+    silo::cli::append_double(truth, elevation_deg);
+    truth += ", \"figure_height_px\": ";
+    silo::cli::append_double(truth, figure_h);
+    truth += ", \"shape\": \"" + std::string(silo::to_string(shape)) + "\", \"every\": " + std::to_string(every) +
+             ", \"start\": " + std::to_string(start) + ", \"noise\": ";
+    silo::cli::append_double(truth, noise);
+    truth += ",\n \"parameter_names\": [";
+    for (std::size_t k = 0; k < silo::pose_parameter_count; ++k) {
+        if (k) truth += ", ";
+        silo::cli::append_json_string(truth, silo::pose_parameter_names[k]);
+    }
+    truth += "],\n \"frames\": [\n";
+
+    silo::cli::progress bar("rendering", count, quiet);
+    std::size_t n = 0;
+    std::size_t clipped = 0;
+    for (long f = start; f < long(poses.size()) && (frames < 0 || long(n) < frames); f += every, ++n) {
+        const silo::pose_vector& q = poses[std::size_t(f)];
+        silo::body_pose_frames fk;
+        silo::forward_kinematics(dims, q, fk);
+        // Move the figure along the captured root path (horizontal plane and height).
+        const Eigen::Vector3d pelvis = lms[std::size_t(f)].points[silo::index(silo::point_of_interest::pelvis)] * unit_m - pelvis0;
+        std::array<silo::part_shape, silo::body_part_count> shapes;
+        silo::body_part_shapes(dims, fk, shapes, shape);
+        for (auto& s : shapes) {
+            s.a += pelvis;
+            s.b += pelvis;
+        }
+        std::fill(mask.begin(), mask.end(), std::uint8_t(0));
+        silo::render_silhouette(shapes, cam, {mask.data(), width, height});
+        for (int x = 0; x < width; ++x)
+            if (mask[std::size_t(x)] || mask[std::size_t(height - 1) * width + x]) ++clipped;
+        if (noise > 0)
+            for (auto& px : mask)
+                if (flip(rng)) px = px ? 0 : 255;
+        std::string png;
+        if (!silo::io::encode_png(mask.data(), width, height, 1, width, png)) return silo::cli::fail(tool, "PNG encoding failed");
+        char name[64];
+        std::snprintf(name, sizeof name, "mask_%05zu.png", n);
+        if (!silo::cli::write_file_atomic((std::filesystem::path(out_dir) / name).string(), png, err))
+            return silo::cli::fail(tool, err);
+        // Truth: the pose as seen by this camera (yaw relative to the camera azimuth, image mapping).
+        silo::pose_vector t = q;
+        t[int(silo::index(silo::pose_parameter::torso_yaw))] -= az;
+        const Eigen::Vector3d pc = cam.project(pelvis);
+        t[int(silo::index(silo::pose_parameter::image_tx))] = pc.x();
+        t[int(silo::index(silo::pose_parameter::image_ty))] = pc.y();
+        t[int(silo::index(silo::pose_parameter::image_scale))] = scale;
+        truth += n ? ",\n  {\"index\": " : "  {\"index\": ";
+        truth += std::to_string(n) + ", \"mocap_frame\": " + std::to_string(f) + ", \"parameters\": [";
+        for (int k = 0; k < int(silo::pose_parameter_count); ++k) {
+            if (k) truth += ", ";
+            silo::cli::append_double(truth, t[k], 8);
+        }
+        truth += "], \"points\": [";
+        for (std::size_t k = 0; k < silo::point_count; ++k) {
+            const Eigen::Vector3d p = cam.project(fk.points[k] + pelvis);
+            truth += k ? ", [" : "[";
+            silo::cli::append_double(truth, p.x(), 7);
+            truth += ", ";
+            silo::cli::append_double(truth, p.y(), 7);
+            truth += ", ";
+            silo::cli::append_double(truth, p.z(), 7);
+            truth += "]";
+        }
+        truth += "]}";
+        bar.update(n + 1);
+    }
+    bar.finish();
+    truth += "\n ]}\n";
+    if (!silo::cli::write_file_atomic((std::filesystem::path(out_dir) / "truth.json").string(), truth, err))
+        return silo::cli::fail(tool, err);
+    if (!quiet) {
+        std::fprintf(stderr, "%s: wrote %zu masks (%dx%d) and truth.json to %s\n", tool, n, width, height, out_dir.c_str());
+        if (clipped) std::fprintf(stderr, "%s: warning: the figure touches the top or bottom edge in some frames\n", tool);
+    }
+    return 0;
+}
