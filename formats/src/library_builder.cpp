@@ -10,6 +10,7 @@
 #include "silo/io/motion_retarget.hpp"
 #include "silo/io/silo_file_writer.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -215,6 +216,54 @@ bool build_library(const std::vector<std::string>& mocap_files, const library_bu
     h.render_height_px = static_cast<float>(o.render_height_px);
     h.prune_threshold_m = static_cast<float>(o.prune_threshold_m);
     h.shape = static_cast<std::uint32_t>(o.shape);
+    return true;
+}
+
+bool measure_frame_motion(const std::vector<std::string>& mocap_files, const library_build_options& o,
+                          std::vector<frame_motion_stats>& out, std::string& error) {
+    out.clear();
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    for (const std::string& file : mocap_files) {
+        motion m;
+        mocap_file_options mo;
+        mo.asf_path = o.asf_path;
+        if (const parse_result r = read_mocap_file(file, m, mo); !r) {
+            error = r.description();
+            return false;
+        }
+        mocap_landmark_map map;
+        std::string why;
+        if (!map_landmarks(m, map, why)) {
+            error = file + ": " + why;
+            return false;
+        }
+        std::vector<silo::landmark_set> frames;
+        motion_landmarks(m, map, frames);
+        std::vector<silo::pose_vector> poses;
+        retarget_frames(dims, frames, poses);
+        std::vector<double> d;
+        std::array<Eigen::Vector3d, silo::point_count> prev{}, cur{};
+        for (std::size_t f = 0; f < poses.size(); ++f) {
+            pose_points(dims, poses[f], cur);
+            if (f) {
+                double mx = 0;
+                for (std::size_t i = 0; i < silo::point_count; ++i) mx = std::max(mx, (cur[i] - prev[i]).norm());
+                d.push_back(mx);
+            }
+            prev = cur;
+        }
+        frame_motion_stats st;
+        st.file = file;
+        st.fps = m.frame_time > 0 ? 1.0 / m.frame_time : 0;
+        st.pairs = d.size();
+        if (!d.empty()) {
+            std::sort(d.begin(), d.end());
+            st.median_m = d[d.size() / 2];
+            st.p90_m = d[std::min(d.size() - 1, d.size() * 9 / 10)];
+            st.max_m = d.back();
+        }
+        out.push_back(st);
+    }
     return true;
 }
 

@@ -38,7 +38,8 @@ void print_help() {
         "  --shape S            normal, thin or heavy (default normal)\n"
         "  --threads N          worker threads (default: all cores)\n"
         "  --asf SKEL.asf       skeleton for AMC files that have none beside them\n"
-        "  --quiet              no progress bar or summary\n\n"
+        "  --quiet              no progress bar or summary\n"
+        "  --motion-stats       only measure frame-to-frame motion of the inputs (the basis of --threshold)\n\n"
         "Examples:\n"
         "  silo-pack data/mocap -o default.silo\n"
         "  silo-pack walk.bvh run.amc --threshold 30 --elevations 0,15 -o walk-run.silo\n"
@@ -94,7 +95,7 @@ int inspect(const std::string& path) {
 int main(int argc, char** argv) {
     std::vector<std::string> inputs;
     std::string out, inspect_path;
-    bool quiet = false;
+    bool quiet = false, motion_stats = false;
     silo::io::library_build_options o;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -167,6 +168,8 @@ int main(int argc, char** argv) {
             o.asf_path = v;
         } else if (a == "--quiet" || a == "-q") {
             quiet = true;
+        } else if (a == "--motion-stats") {
+            motion_stats = true;
         } else if (!a.empty() && a[0] == '-') {
             return silo::cli::usage_error(tool, "unknown option '" + a + "'");
         } else {
@@ -178,9 +181,20 @@ int main(int argc, char** argv) {
         return inspect(inspect_path);
     }
     if (inputs.empty()) return silo::cli::usage_error(tool, "no motion-capture input given");
-    if (out.empty()) return silo::cli::usage_error(tool, "missing -o LIB.silo");
     const std::vector<std::string> files = silo::io::expand_mocap_paths(inputs);
     if (files.empty()) return silo::cli::fail(tool, "no .bvh or .amc files found in the inputs");
+    if (motion_stats) {
+        std::vector<silo::io::frame_motion_stats> st;
+        std::string err;
+        if (!silo::io::measure_frame_motion(files, o, st, err)) return silo::cli::fail(tool, err);
+        std::printf("largest point displacement between consecutive frames, standard 1.75 m figure (mm)\n");
+        std::printf("%-44s %7s %8s %8s %8s %12s\n", "file", "fps", "median", "p90", "max", "median@30fps");
+        for (const auto& s : st)
+            std::printf("%-44s %7.1f %8.1f %8.1f %8.1f %12.1f\n", s.file.c_str(), s.fps, s.median_m * 1000, s.p90_m * 1000,
+                        s.max_m * 1000, s.median_m * 1000 * (s.fps > 0 ? s.fps / 30.0 : 1.0));
+        return 0;
+    }
+    if (out.empty()) return silo::cli::usage_error(tool, "missing -o LIB.silo");
 
     const auto t0 = std::chrono::steady_clock::now();
     std::string stage;

@@ -66,6 +66,19 @@ bool describe_library_view(const silo::pose_vector& pose, const silo::view_direc
 bool build_library(const std::vector<std::string>& mocap_files, const library_build_options& options,
                    built_library& out, std::string& error);
 
+/// Frame-to-frame motion of a trial on the standard figure: per frame pair, the largest
+/// displacement of any of the 20 points (pelvis-centred, yaw removed), in metres.
+struct frame_motion_stats {
+    std::string file;
+    double fps = 0;
+    std::size_t pairs = 0;
+    double median_m = 0, p90_m = 0, max_m = 0; ///< at the file's frame rate
+};
+
+/// Measure frame_motion_stats for each file (the data behind the default prune threshold).
+bool measure_frame_motion(const std::vector<std::string>& mocap_files, const library_build_options& options,
+                          std::vector<frame_motion_stats>& out, std::string& error);
+
 /// The .silo bytes of a built library (with a META JSON section describing it).
 std::vector<unsigned char> serialize_library(const built_library& lib, const library_build_options& options);
 
