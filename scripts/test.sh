@@ -357,9 +357,9 @@ if ((fuzz_seconds)); then
       seeds=$(find "$corpus" -type f | wc -l)
       echo "+ fuzz_$name -max_total_time=$fuzz_seconds -timeout=10 -rss_limit_mb=2048 ${dict[*]} -artifact_prefix=$artifacts/ <copy of fuzz/corpus/$name: $seeds seeds>"
       frc=0
-      # No leak check here: LSan needs ptrace, which some containers forbid;
-      # the --sanitize run checks leaks.
-      (cd "$WORK/fuzz-$name" && ASAN_OPTIONS="detect_leaks=0:abort_on_error=0" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+      # libFuzzer checks leaks per input too (SILO_FUZZ_LEAKS=0 turns that off
+      # where LeakSanitizer cannot run, e.g. under ptrace restrictions).
+      (cd "$WORK/fuzz-$name" && ASAN_OPTIONS="detect_leaks=${SILO_FUZZ_LEAKS:-1}" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
         "$bin" -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
           "${dict[@]}" -artifact_prefix="$artifacts/" "$corpus") >"$flog" 2>&1 || frc=$?
       execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$flog" | tail -n 1)
