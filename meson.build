@@ -95,7 +95,13 @@ meson.override_dependency('silo-formats', silo_formats_dep)
 tool_specs = []
 foreach l : list_lines['lists/tools.txt']
   parts = l.split()
-  tool_specs += [[parts[0], files(parts[1])]]
+  tool_sources = []
+  foreach part : parts
+    if part != parts[0]
+      tool_sources += part
+    endif
+  endforeach
+  tool_specs += [[parts[0], files(tool_sources)]] # main.cpp first, then any further sources
 endforeach
 tool_targets = []
 if build_tools

@@ -3,6 +3,8 @@
 //
 //   silo-mocap info FILE [--asf SKEL.asf] [--json]
 //   silo-mocap positions FILE [--asf SKEL.asf] -o OUT.json
+//   silo-mocap retarget FILE [--asf SKEL.asf] -o OUT.csv
+//   silo-mocap retarget-report MOCAP... -o REPORT.md
 //
 // FILE is a BVH file or a CMU AMC file (its ASF skeleton is found beside it,
 // or given with --asf).
@@ -16,10 +18,7 @@
 #include <string>
 #include <vector>
 
-#if __has_include("retarget_command.hpp")
 #include "retarget_command.hpp"
-#define SILO_HAVE_RETARGET_COMMAND 1
-#endif
 
 namespace {
 
@@ -35,12 +34,10 @@ void print_help() {
         "  silo-mocap positions FILE [--asf SKEL.asf] -o OUT.json\n"
         "      world position of every joint and end site in every frame, in the file's units:\n"
         "      {\"joints\":[...], \"parents\":[...], \"frame_time\":..., \"num_frames\":..., \"frames\":[[[x,y,z],...],...]}\n"
-#ifdef SILO_HAVE_RETARGET_COMMAND
         "  silo-mocap retarget FILE [--asf SKEL.asf] -o OUT.csv\n"
         "      the motion as body-model parameter vectors (frame, 38 parameters) per frame\n"
         "  silo-mocap retarget-report MOCAP... -o REPORT.md\n"
         "      round-trip error of the retargeting for every trial (mean and max, cm)\n"
-#endif
         "\n"
         "FILE is .bvh, or a CMU .amc whose .asf skeleton lies beside it (02_01.amc -> 02.asf) or is given with --asf.\n"
         "\n"
@@ -212,13 +209,9 @@ int main(int argc, char** argv) {
     const std::string cmd = argv[1];
     if (cmd == "info") return cmd_info(argc, argv);
     if (cmd == "positions") return cmd_positions(argc, argv);
-#ifdef SILO_HAVE_RETARGET_COMMAND
     if (cmd == "retarget") return run_retarget(argc, argv);
     if (cmd == "retarget-report") return run_retarget_report(argc, argv);
-#endif
     return silo::cli::usage_error(tool, "unknown command '" + cmd + "' (expected info, positions"
-#ifdef SILO_HAVE_RETARGET_COMMAND
                                         ", retarget, retarget-report"
-#endif
                                         ")");
 }

@@ -1,0 +1,7 @@
+// The retargeting subcommands of silo-mocap (retarget_command.cpp).
+#pragma once
+
+/// silo-mocap retarget FILE [--asf SKEL.asf] -o OUT.csv
+int run_retarget(int argc, char** argv);
+/// silo-mocap retarget-report MOCAP... -o REPORT.md
+int run_retarget_report(int argc, char** argv);
