@@ -11,7 +11,9 @@
 //       with fitted and with standard body dimensions (silo/io/motion_retarget.hpp
 //       says exactly how it is measured).
 // main.cpp dispatches argv[1] == "retarget" / "retarget-report" here, with argv
-// unchanged (argv[1] is the command name).
+// unchanged (argv[1] is the command name); declared in retarget_command.hpp.
+#include "retarget_command.hpp"
+
 #include "common/cli.hpp"
 
 #include "silo/io/mocap_file.hpp"
@@ -29,9 +31,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-int run_retarget(int argc, char** argv);
-int run_retarget_report(int argc, char** argv);
 
 namespace {
 
