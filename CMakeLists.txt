@@ -24,6 +24,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# glTF export (formats/src/gltf_export.cpp): only tinygltf's header is used;
+# formats/src/third_party_impl.cpp compiles its implementation with the
+# project's stb.  Debian's libtinygltf.so is not linked: it brings a second stb
+# (libstb.so).  The implementation needs nlohmann_json.
+find_path(SILO_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Lines of a list file (path relative to the source dir), without blanks and
 # '#' comments.  Meson reads the same files the same way (meson.build).
@@ -94,6 +100,8 @@ target_include_directories(silo_formats PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/formats/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(silo_formats PUBLIC silo_core)
+target_include_directories(silo_formats SYSTEM PRIVATE ${SILO_TINYGLTF_INCLUDE_DIR})
+target_link_libraries(silo_formats PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(silo_formats PRIVATE ${SILO_WARNING_FLAGS})
 
 # --- tools ---------------------------------------------------------------------
@@ -130,6 +138,7 @@ if(SILO_BUILD_TESTS)
   silo_read_list(SILO_TEST_SOURCES tests.txt)
   add_executable(silo-tests ${SILO_TEST_SOURCES})
   target_include_directories(silo-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_include_directories(silo-tests SYSTEM PRIVATE ${SILO_TINYGLTF_INCLUDE_DIR})
   target_link_libraries(silo-tests PRIVATE silo_formats doctest::doctest nlohmann_json::nlohmann_json)
   target_compile_options(silo-tests PRIVATE ${SILO_WARNING_FLAGS})
   # Absolute paths, so tests never depend on the working directory.

@@ -72,13 +72,19 @@ silo_core_dep = declare_dependency(
   dependencies: eigen_dep)
 
 # --- silo-formats: the file-format toolkit (may allocate) ------------------------
-# (stb and tinygltf are looked up here once formats/ uses them; tinygltf's
-# header needs nlohmann_json, which libtinygltf-dev does not depend on.)
+# glTF export: only tinygltf's header is used; formats/src/third_party_impl.cpp
+# compiles its implementation with the project's stb (Debian's libtinygltf.so
+# is not linked: it brings a second stb).  The implementation needs
+# nlohmann_json, which libtinygltf-dev does not depend on.
+if not cpp.has_header('tiny_gltf.h')
+  error('tiny_gltf.h not found (Debian: apt-get install libtinygltf-dev; or scripts/install-deps.sh)')
+endif
+json_dep = dependency('nlohmann_json', version: '>= 3', include_type: 'system')
 formats_inc = include_directories('formats/include')
 silo_formats_lib = static_library('silo_formats',
   files(list_lines['lists/formats.txt']),
   include_directories: formats_inc,
-  dependencies: silo_core_dep,
+  dependencies: [silo_core_dep, json_dep],
   cpp_args: warning_flags,
   implicit_include_directories: false)
 silo_formats_dep = declare_dependency(
@@ -119,7 +125,6 @@ if build_tests
     endif
     doctest_dep = declare_dependency()
   endif
-  json_dep = dependency('nlohmann_json', version: '>= 3', include_type: 'system')
   silo_tests = executable('silo-tests',
     files(list_lines['lists/tests.txt']),
     include_directories: include_directories('tests'),
