@@ -1,0 +1,176 @@
+// silo-gltf: convert a motion-capture file (BVH, CMU ASF/AMC) into an animated
+// glTF 2.0 figure for Blender, three.js or any glTF viewer.
+//
+//   silo-gltf MOCAP -o OUT.glb [--gltf] [--asf SKEL.asf] [--every K] [--scale S]
+//
+// In: any file read_mocap_file reads.  Out: OUT.glb, or OUT.gltf + OUT.bin
+// (a skinned figure of bone-shaped capsules, one node per joint, one LINEAR
+// animation; see silo/io/gltf_export.hpp), written atomically.
+// Exit status: 0 written, 1 the input could not be read or the output not
+// written (nothing is left behind), 2 bad usage.
+#include "common/cli.hpp"
+
+#include "silo/io/gltf_export.hpp"
+#include "silo/io/mocap_file.hpp"
+#include "silo/io/motion.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+namespace {
+
+constexpr const char* tool = "silo-gltf";
+
+void print_help() {
+    std::printf(
+        "silo-gltf - motion capture (BVH, CMU ASF/AMC) to an animated glTF 2.0 figure\n"
+        "\n"
+        "Usage:\n"
+        "  silo-gltf MOCAP -o OUT.glb [--gltf] [--asf SKEL.asf] [--every K] [--scale S]\n"
+        "            [--fps F] [--no-mesh] [--quiet]\n"
+        "\n"
+        "Writes one node per joint, a skinned mesh (a capsule along every bone; left side\n"
+        "blue, right side red) and one animation at the file's frame times.\n"
+        "\n"
+        "Options:\n"
+        "  -o, --output OUT  the .glb to write; with --gltf (or a name ending in .gltf)\n"
+        "                    OUT.gltf plus OUT.bin beside it\n"
+        "  --gltf            JSON .gltf + .bin instead of one binary .glb\n"
+        "  --asf SKEL.asf    skeleton of an .amc (default: beside it, 02_01.amc -> 02.asf)\n"
+        "  --every K         keep every K-th frame (default 1: all)\n"
+        "  --scale S         metres per file unit (default: the file's unit when it says, as\n"
+        "                    ASF does, else 1); CMU BVH conversions: 0.056444\n"
+        "  --fps F           frame rate of an .amc (default 120, CMU's capture rate)\n"
+        "  --no-mesh         the skeleton and its animation only\n"
+        "  --quiet           no summary line\n"
+        "  -h, --help        this help\n"
+        "\n"
+        "Examples:\n"
+        "  silo-gltf walk.bvh -o walk.glb --scale 0.056444\n"
+        "  silo-gltf 09_06.amc -o run.gltf                  # 09.asf beside it; metres from the ASF\n"
+        "  silo-gltf 02_01.amc --asf skeletons/02.asf -o walk.glb --every 4\n"
+        "\n"
+        "Open the result in Blender (File > Import > glTF 2.0) or any glTF viewer.\n");
+}
+
+bool ends_with_nocase(const std::string& s, std::string_view suffix) {
+    if (s.size() < suffix.size()) return false;
+    for (std::size_t i = 0; i < suffix.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i]) return false;
+    return true;
+}
+
+bool parse_positive(const std::string& s, double& out) {
+    const char* end = s.data() + s.size();
+    const auto r = std::from_chars(s.data(), end, out);
+    return r.ec == std::errc() && r.ptr == end && std::isfinite(out) && out > 0;
+}
+
+bool parse_count(const std::string& s, std::size_t& out) {
+    const char* end = s.data() + s.size();
+    const auto r = std::from_chars(s.data(), end, out);
+    return r.ec == std::errc() && r.ptr == end && out > 0;
+}
+
+// Height of the figure in frame 0 (file units): the extent of its joints.
+double figure_size(const silo::io::motion& m) {
+    const std::vector<Eigen::Vector3d> p = silo::io::joint_positions(m, 0);
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& v : p) box.extend(v);
+    return box.sizes().maxCoeff();
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::string input, out, asf;
+    bool gltf = false, quiet = false, mesh = true;
+    silo::io::motion_gltf_options o;
+    double fps = 120;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const bool takes_value =
+            a == "-o" || a == "--output" || a == "--asf" || a == "--every" || a == "--scale" || a == "--fps";
+        if (takes_value && i + 1 >= argc) return silo::cli::usage_error(tool, "option " + a + " needs a value");
+        if (a == "-h" || a == "--help") {
+            print_help();
+            return 0;
+        } else if (a == "-o" || a == "--output") {
+            out = argv[++i];
+        } else if (a == "--asf") {
+            asf = argv[++i];
+        } else if (a == "--every") {
+            if (!parse_count(argv[++i], o.every))
+                return silo::cli::usage_error(tool, "--every needs a whole number >= 1, not '" + std::string(argv[i]) + "'");
+        } else if (a == "--scale") {
+            if (!parse_positive(argv[++i], o.scale))
+                return silo::cli::usage_error(tool, "--scale needs a positive number, not '" + std::string(argv[i]) + "'");
+        } else if (a == "--fps") {
+            if (!parse_positive(argv[++i], fps))
+                return silo::cli::usage_error(tool, "--fps needs a positive number, not '" + std::string(argv[i]) + "'");
+        } else if (a == "--gltf") {
+            gltf = true;
+        } else if (a == "--no-mesh") {
+            mesh = false;
+        } else if (a == "--quiet" || a == "-q") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            return silo::cli::usage_error(tool, "more than one input file ('" + input + "' and '" + a + "')");
+        }
+    }
+    if (input.empty()) return silo::cli::usage_error(tool, "missing input MOCAP file");
+    if (out.empty()) return silo::cli::usage_error(tool, "missing -o OUT.glb");
+    if (ends_with_nocase(out, ".gltf")) {
+        gltf = true;
+    } else if (gltf) {
+        return silo::cli::usage_error(tool, "with --gltf the output must end in .gltf (the .bin goes beside it), not '" +
+                                                out + "'");
+    } else if (!ends_with_nocase(out, ".glb")) {
+        return silo::cli::usage_error(tool, "the output must end in .glb (or .gltf), not '" + out + "'");
+    }
+    if (!silo::io::is_mocap_file_name(input))
+        return silo::cli::fail(tool, "'" + input + "' is not a motion-capture file name", "expected a .bvh or .amc file");
+
+    silo::io::mocap_file_options mo;
+    mo.asf_path = asf;
+    mo.amc_frame_time = 1.0 / fps;
+    silo::io::motion m;
+    if (const silo::io::parse_result r = silo::io::read_mocap_file(input, m, mo); !r) {
+        std::fprintf(stderr, "%s: error: %s\n", tool, r.description().c_str());
+        return 1;
+    }
+    o.bones = mesh;
+    o.gltf.container = gltf ? silo::io::gltf_container::gltf_with_bin : silo::io::gltf_container::glb;
+    o.gltf.animation_name = std::filesystem::path(input).stem().string();
+    std::string error;
+    if (!silo::io::export_motion_gltf(m, out, error, o)) return silo::cli::fail(tool, error);
+
+    if (!quiet) {
+        const double scale = silo::io::motion_export_scale(m, o);
+        const std::size_t frames = (m.frame_count + o.every - 1) / o.every;
+        std::size_t end_sites = 0;
+        for (const auto& j : m.joints) end_sites += j.end_site ? 1 : 0;
+        std::printf("%s: %zu joints + %zu end sites, %zu of %zu frames, %.3g s, %.6g m per unit%s\n", out.c_str(),
+                    m.joints.size() - end_sites, end_sites, frames, m.frame_count,
+                    double(m.frame_count > 0 ? m.frame_count - 1 : 0) * m.frame_time, scale,
+                    gltf ? " (+ .bin)" : "");
+        // A common surprise: BVH does not state its unit, so a CMU figure comes out 30 m tall.
+        const double height = figure_size(m) * scale;
+        if (o.scale == 0 && m.meters_per_unit == 0 && (height > 3.0 || height < 0.5) && height > 0)
+            std::fprintf(stderr,
+                         "%s: note: %s does not say its length unit; at 1 unit = 1 m the figure is %.3g m tall "
+                         "(for a 1.7 m person: --scale %.3g)\n",
+                         tool, input.c_str(), height, 1.7 / (height / scale));
+    }
+    return 0;
+}
