@@ -177,7 +177,8 @@ bool build_library(const std::vector<std::string>& mocap_files, const library_bu
     const std::size_t vpp = out.directions.size();
     out.views.resize(out.poses.size() * vpp);
     std::atomic<std::size_t> next{0}, done{0}, clipped{0}, empty{0};
-    unsigned nthreads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+    const unsigned nthreads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+    out.threads_used = nthreads;
     auto render_pose = [&](std::size_t p) {
         silo::pose_vector q;
         for (std::size_t i = 0; i < silo::library_parameter_count; ++i) q[static_cast<int>(i)] = out.poses[p].parameters[i];
@@ -278,7 +279,12 @@ std::vector<unsigned char> serialize_library(const built_library& lib, const lib
         meta += buf;
     }
     std::snprintf(buf, sizeof buf, "%.6g", o.render_height_px);
-    meta += "], \"render_height_px\": ";
+    meta += "], \"build_seconds\": {";
+    char times[256];
+    std::snprintf(times, sizeof times, "\"reading\": %.3f, \"pruning\": %.3f, \"rendering\": %.3f, \"threads\": %u}",
+                  lib.seconds_reading, lib.seconds_pruning, lib.seconds_rendering, lib.threads_used);
+    meta += times;
+    meta += ", \"render_height_px\": ";
     meta += buf;
     meta += ", \"shape\": \"" + std::string(silo::to_string(o.shape)) + "\",\n \"trials\": [";
     for (std::size_t i = 0; i < lib.trials.size(); ++i) {

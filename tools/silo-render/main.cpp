@@ -51,6 +51,8 @@ void print_help() {
         "  --start F           first mocap frame (default 0)\n"
         "  --frames N          number of output frames (default: to the end)\n"
         "  --shape S           normal, thin or heavy body (default normal)\n"
+        "  --in-place          remove the horizontal root motion (the figure walks on the spot, as on a\n"
+        "                      treadmill; the vertical motion stays); default: the clip's path is centred\n"
         "  --noise P           flip each pixel with probability P (segmentation noise, default 0)\n"
         "  --seed S            random seed for --noise (default 1)\n"
         "  --asf SKEL.asf      skeleton for an AMC file that has none beside it\n"
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
     double azimuth_deg = 90, elevation_deg = 0, figure_h = 150, noise = 0;
     int width = 320, height = 240;
     long every = 4, start = 0, frames = -1, seed = 1, sheet = 0;
-    bool quiet = false;
+    bool quiet = false, in_place = false;
     silo::body_shape shape = silo::body_shape::normal;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -138,6 +140,8 @@ int main(int argc, char** argv) {
             asf = v;
         } else if (a == "--quiet" || a == "-q") {
             quiet = true;
+        } else if (a == "--in-place") {
+            in_place = true;
         } else if (!a.empty() && a[0] == '-') {
             return silo::cli::usage_error(tool, "unknown option '" + a + "'");
         } else if (input.empty()) {
@@ -172,7 +176,13 @@ int main(int argc, char** argv) {
     const double scale = figure_h / dims.stature;
     const double az = azimuth_deg * std::numbers::pi / 180.0, el = elevation_deg * std::numbers::pi / 180.0;
     silo::ortho_camera cam{az, el, scale, 0.5 * width, 0.5 * height};
-    const Eigen::Vector3d pelvis0 = lms[std::size_t(start)].points[silo::index(silo::point_of_interest::pelvis)] * unit_m;
+    // Root path: centred on the midpoint of the rendered stretch (so a walk stays in view as long as
+    // possible), vertical position relative to the first frame's; --in-place drops the horizontal part.
+    auto pelvis_at = [&](long f) { return Eigen::Vector3d(lms[std::size_t(f)].points[silo::index(silo::point_of_interest::pelvis)] * unit_m); };
+    long last = start;
+    for (long f = start, k = 0; f < long(poses.size()) && (frames < 0 || k < frames); f += every, ++k) last = f;
+    Eigen::Vector3d pelvis0 = 0.5 * (pelvis_at(start) + pelvis_at(last));
+    pelvis0.y() = pelvis_at(start).y();
     std::vector<std::uint8_t> mask(std::size_t(width) * height);
     std::mt19937_64 rng{static_cast<std::uint64_t>(seed)};
     std::bernoulli_distribution flip(noise);
@@ -219,6 +229,7 @@ int main(int argc, char** argv) {
     silo::cli::append_double(truth, elevation_deg);
     truth += ", \"figure_height_px\": ";
     silo::cli::append_double(truth, figure_h);
+    truth += std::string(", \"in_place\": ") + (in_place ? "true" : "false");
     truth += ", \"shape\": \"" + std::string(silo::to_string(shape)) + "\", \"every\": " + std::to_string(every) +
              ", \"start\": " + std::to_string(start) + ", \"noise\": ";
     silo::cli::append_double(truth, noise);
@@ -237,7 +248,8 @@ int main(int argc, char** argv) {
         silo::body_pose_frames fk;
         silo::forward_kinematics(dims, q, fk);
         // Move the figure along the captured root path (horizontal plane and height).
-        const Eigen::Vector3d pelvis = lms[std::size_t(f)].points[silo::index(silo::point_of_interest::pelvis)] * unit_m - pelvis0;
+        Eigen::Vector3d pelvis = pelvis_at(f) - pelvis0;
+        if (in_place) pelvis.x() = pelvis.z() = 0.0;
         std::array<silo::part_shape, silo::body_part_count> shapes;
         silo::body_part_shapes(dims, fk, shapes, shape);
         for (auto& s : shapes) {

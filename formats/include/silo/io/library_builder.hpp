@@ -55,6 +55,7 @@ struct built_library {
     std::size_t clipped_views = 0; ///< views whose silhouette touched the render border
     std::size_t empty_views = 0;
     double seconds_reading = 0, seconds_pruning = 0, seconds_rendering = 0;
+    unsigned threads_used = 0;
 };
 
 /// Render one pose from one direction and describe it (the builder's inner step, exposed for tests

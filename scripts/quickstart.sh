@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The README's main command: installs what is missing, builds silo, and runs
+# the most complete pipeline that exists, on the bundled CMU data only:
+#   mocap (BVH, ASF/AMC) -> forward kinematics -> retarget to the body model
+#   -> render 36 views of every kept pose -> prune -> the default .silo library
+#   -> a held-out walk rendered as the paper's synthetic side-view input
+# Outputs go to out/quickstart/ (or the folder given as $1).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+out="${1:-out/quickstart}"
+
+bash scripts/install-deps.sh
+
+echo "== building (CMake, Release, build/)"
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build --target silo-mocap silo-pack silo-render -- -j"$(nproc)" >/dev/null
+tools=build/tools
+mkdir -p "$out"
+
+echo "== reading motion capture (the bundled CMU walk, BVH and AMC)"
+"$tools/silo-mocap" info data/mocap/bvh/cgspeed-mb/02_01.bvh
+"$tools/silo-mocap" info data/mocap/asf-amc/02/02_01.amc
+"$tools/silo-mocap" positions data/mocap/bvh/cgspeed-mb/02_01.bvh -o "$out/02_01-positions.json"
+
+echo "== retargeting onto the 15-part body model (38 parameters per frame)"
+"$tools/silo-mocap" retarget data/mocap/asf-amc/02/02_01.amc -o "$out/02_01-pose.csv"
+
+echo "== building the default silhouette library from data/mocap (walk, run, dance)"
+"$tools/silo-pack" data/mocap -o "$out/default.silo"
+"$tools/silo-pack" --inspect "$out/default.silo" > "$out/default-inspect.json"
+
+echo "== rendering the held-out walk 16_15 as the synthetic side-view input (100 frames)"
+"$tools/silo-render" data/eval/mocap/asf-amc/16/16_15.amc -o "$out/walk-16_15" --frames 100 --in-place
+"$tools/silo-render" data/eval/mocap/asf-amc/16/16_15.amc -o "$out/walk-16_15" --sheet 36 --start 200 --azimuth 0 \
+  --size 110x120 --figure-height 96 --quiet
+
+echo
+echo "Done. Outputs in $out/:"
+echo "  02_01-positions.json      world joint positions of every frame (silo-mocap positions)"
+echo "  02_01-pose.csv            the walk as body-model parameters (silo-mocap retarget)"
+echo "  default.silo              the default library; its figures: default-inspect.json"
+echo "  walk-16_15/mask_*.png     synthetic silhouettes of a walk kept out of the library,"
+echo "  walk-16_15/truth.json     with the true parameters and the 20 points per frame"
+echo "  walk-16_15/views.png      one pose from 36 directions: open it to see the renderer"
