@@ -8,11 +8,16 @@
 
 #include <doctest/doctest.h>
 
+#include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace silo::test {
 
@@ -41,6 +46,34 @@ inline std::string read_text(const std::filesystem::path& p) {
     std::ostringstream ss;
     ss << in.rdbuf();
     return ss.str();
+}
+
+/// Exit code and combined stdout + stderr of a shell command.
+struct run_result {
+    int exit_code = -1;
+    std::string output;
+};
+
+/// Run `command` through the shell (stderr joined to stdout), as a user runs a tool.
+inline run_result run_command(const std::string& command) {
+    run_result r;
+    std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf{};
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+    const int status = ::pclose(p);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+/// A new, empty folder under the system temp dir, unique to this process.
+inline std::filesystem::path fresh_temp_dir(const std::string& name) {
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() / (std::string("silo-test-") + name + "-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d);
+    return d;
 }
 
 } // namespace silo::test

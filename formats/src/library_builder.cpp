@@ -48,6 +48,27 @@ std::string json_escape(const std::string& s) {
     return o;
 }
 
+// Read a mocap file and retarget every frame onto `dims`.
+bool retarget_file(const std::string& file, const library_build_options& o, const silo::body_dimensions& dims,
+                   motion& m, std::vector<silo::pose_vector>& poses, std::string& error) {
+    mocap_file_options mo;
+    mo.asf_path = o.asf_path;
+    if (const parse_result r = read_mocap_file(file, m, mo); !r) {
+        error = r.description();
+        return false;
+    }
+    mocap_landmark_map map;
+    std::string why;
+    if (!map_landmarks(m, map, why)) {
+        error = file + ": " + why;
+        return false;
+    }
+    std::vector<silo::landmark_set> frames;
+    motion_landmarks(m, map, frames);
+    retarget_frames(dims, frames, poses);
+    return true;
+}
+
 } // namespace
 
 bool describe_library_view(const silo::pose_vector& pose, const silo::view_direction& dir, const library_build_options& o,
@@ -104,23 +125,8 @@ bool build_library(const std::vector<std::string>& mocap_files, const library_bu
         const std::string& file = mocap_files[t];
         if (o.progress) o.progress("reading", t, mocap_files.size());
         motion m;
-        mocap_file_options mo;
-        mo.asf_path = o.asf_path;
-        const parse_result r = read_mocap_file(file, m, mo);
-        if (!r) {
-            error = r.description();
-            return false;
-        }
-        mocap_landmark_map map;
-        std::string why;
-        if (!map_landmarks(m, map, why)) {
-            error = file + ": " + why;
-            return false;
-        }
-        std::vector<silo::landmark_set> frames;
-        motion_landmarks(m, map, frames);
         trial_poses tp;
-        retarget_frames(dims, frames, tp.poses);
+        if (!retarget_file(file, o, dims, m, tp.poses, error)) return false;
         library_trial_stats st;
         st.file = file;
         st.frames = m.frame_count;
@@ -226,22 +232,8 @@ bool measure_frame_motion(const std::vector<std::string>& mocap_files, const lib
     const silo::body_dimensions dims = silo::standard_body_dimensions();
     for (const std::string& file : mocap_files) {
         motion m;
-        mocap_file_options mo;
-        mo.asf_path = o.asf_path;
-        if (const parse_result r = read_mocap_file(file, m, mo); !r) {
-            error = r.description();
-            return false;
-        }
-        mocap_landmark_map map;
-        std::string why;
-        if (!map_landmarks(m, map, why)) {
-            error = file + ": " + why;
-            return false;
-        }
-        std::vector<silo::landmark_set> frames;
-        motion_landmarks(m, map, frames);
         std::vector<silo::pose_vector> poses;
-        retarget_frames(dims, frames, poses);
+        if (!retarget_file(file, o, dims, m, poses, error)) return false;
         std::vector<double> d;
         std::array<Eigen::Vector3d, silo::point_count> prev{}, cur{};
         for (std::size_t f = 0; f < poses.size(); ++f) {

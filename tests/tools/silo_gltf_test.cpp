@@ -7,44 +7,25 @@
 
 #include <tiny_gltf.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct run_result {
-    int exit_code = -1;
-    std::string output; // stdout and stderr
-};
-
-run_result run(const std::string& args) {
-    run_result r;
-    const std::string cmd = "'" + (silo::test::tools_dir() / "silo-gltf").string() + "' " + args + " 2>&1";
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-    const int status = ::pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+silo::test::run_result run(const std::string& args) {
+    std::string cmd = "'";
+    cmd += (silo::test::tools_dir() / "silo-gltf").string();
+    cmd += "' ";
+    cmd += args;
+    return silo::test::run_command(cmd);
 }
 
 bool have_tool() { return fs::exists(silo::test::tools_dir() / "silo-gltf"); }
 
-fs::path temp_dir(const char* name) {
-    const fs::path d = fs::temp_directory_path() / (std::string("silo-test-gltf-tool-") + name + "-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path temp_dir(const char* name) { return silo::test::fresh_temp_dir(std::string("gltf-tool-") + name); }
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 

@@ -3,48 +3,25 @@
 
 #include <nlohmann/json.hpp>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct run_result {
-    int exit_code = -1;
-    std::string output; // stdout and stderr
-};
-
-run_result run(const std::string& args) {
-    run_result r;
-    const fs::path exe = silo::test::tools_dir() / "silo-mocap";
+silo::test::run_result run(const std::string& args) {
     std::string cmd = "'";
-    cmd += exe.string();
+    cmd += (silo::test::tools_dir() / "silo-mocap").string();
     cmd += "' ";
     cmd += args;
-    cmd += " 2>&1";
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-    const int status = ::pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return silo::test::run_command(cmd);
 }
 
 bool have_tool() { return fs::exists(silo::test::tools_dir() / "silo-mocap"); }
 
-fs::path temp_dir(const char* name) {
-    const fs::path d = fs::temp_directory_path() / (std::string("silo-test-") + name + "-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path temp_dir(const char* name) { return silo::test::fresh_temp_dir(std::string("mocap-") + name); }
 
 const fs::path bundled_bvh = silo::test::source_dir() / "data/mocap/bvh/cgspeed-mb/02_01.bvh";
 
