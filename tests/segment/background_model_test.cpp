@@ -59,6 +59,24 @@ TEST_CASE("segment: batch sampler keeps an evenly spaced subset of any length") 
     CHECK(bb.samples() <= 8);
     CHECK(bb.stride() == 16);
     for (int k = 0; k < bb.samples(); ++k) CHECK(bb.sample(k).at(3, 2).y == static_cast<std::uint8_t>(k * 16)); // grey: Y = value
+    // Knowing the length up front: the stride is set at once and frames between samples can be skipped.
+    std::vector<std::byte> mem4(silo::batch_background::required_bytes(w, h, 8));
+    silo::batch_background known(mem4, w, h, 8);
+    known.expect_frames(100);
+    CHECK(known.stride() == 16);
+    int decoded = 0;
+    for (int i = 0; i < 100; ++i) {
+        if (!known.wants_next()) {
+            known.pass();
+            continue;
+        }
+        for (auto& p : f) p = silo::rgb8{static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i)};
+        known.add(silo::rgb_view(f.data(), w, h));
+        ++decoded;
+    }
+    CHECK(decoded == 7);
+    CHECK(known.samples() == bb.samples());
+    for (int k = 0; k < known.samples(); ++k) CHECK(known.sample(k).at(0, 0).y == bb.sample(k).at(0, 0).y);
     // Frames of another size are refused.
     std::vector<silo::rgb8> g(static_cast<std::size_t>((w + 1) * h));
     CHECK(bb.add(silo::rgb_view(g.data(), w + 1, h)) == silo::background_status::size_mismatch);

@@ -269,15 +269,27 @@ std::string megabytes(std::size_t bytes) {
     return buf;
 }
 
-// Feed frames of `src` (at most `limit`, all when < 0) to the batch estimator; return the count read.
-int sample_frames(silo::io::frame_source& src, long long limit, silo::batch_background& bb, silo::io::frame& f,
-                  timings& t, long long& read, const std::string& label, bool quiet) {
+// Feed frames of `src` (at most `limit`, all when < 0) to the batch estimator; `read` counts them.
+// When the number of frames is known (`expected` >= 0), frames between samples are skipped, not decoded.
+int sample_frames(silo::io::frame_source& src, long long limit, long long expected, silo::batch_background& bb,
+                  silo::io::frame& f, timings& t, long long& read, const std::string& label, bool quiet) {
     read = 0;
-    const std::int64_t total = limit >= 0 ? limit : src.frame_count();
-    silo::cli::progress bar(label, total > 0 ? static_cast<std::size_t>(total) : 0, quiet);
+    if (expected >= 0) bb.expect_frames(static_cast<long>(expected));
+    silo::cli::progress bar(label, expected > 0 ? static_cast<std::size_t>(expected) : 0, quiet);
     for (;;) {
         if (limit >= 0 && read >= limit) break;
         auto t0 = clock_type::now();
+        if (!bb.wants_next()) {
+            std::int64_t skipped = 0;
+            silo::io::parse_result r = src.skip(1, skipped);
+            t.decode += seconds_since(t0);
+            if (!r) return silo::cli::fail(tool, r.description());
+            if (skipped == 0) break;
+            bb.pass();
+            ++read;
+            bar.update(static_cast<std::size_t>(read));
+            continue;
+        }
         bool got = false;
         silo::io::parse_result r = src.next(f, got);
         t.decode += seconds_since(t0);
@@ -342,7 +354,7 @@ int run(const args& a) {
     const char* mode_name = mode == bg_mode::batch          ? "batch"
                             : mode == bg_mode::online       ? "online"
                             : mode == bg_mode::plate_file   ? "plate"
-                                                            : "plate (first frames)";
+                                                            : "plate-frames";
     if (mode != bg_mode::online) {
         std::unique_ptr<silo::io::frame_source> plate_src;
         silo::io::frame_source* from = src.get();
@@ -365,7 +377,11 @@ int run(const args& a) {
         if (!a.quiet)
             std::fprintf(stderr, "%s: %s background: keeping up to %d sampled frames in memory (%s)\n", tool, mode_name,
                          bb.capacity(), megabytes(bytes).c_str());
-        if (int rc = sample_frames(*from, limit, bb, f, t, batch_frames,
+        long long expected = from->frame_count();
+        if (expected >= 0 && from == src.get()) expected = std::max(0LL, expected - a.start);
+        if (limit >= 0 && (expected < 0 || expected > limit)) expected = limit;
+        if (from->frame_count() < 0) expected = -1; // unknown length (video): decode every frame
+        if (int rc = sample_frames(*from, limit, expected, bb, f, t, batch_frames,
                                    mode == bg_mode::plate_file ? "plate" : "background", a.quiet))
             return rc;
         if (batch_frames == 0)

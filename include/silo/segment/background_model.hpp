@@ -148,6 +148,21 @@ public:
     long frames_seen() const noexcept { return seen_; }
     long stride() const noexcept { return stride_; }
 
+    /// When the clip length is known up front (an image list, a y4m file), start with the stride that
+    /// spreads the samples over all of it, so frames between samples need not even be decoded (see
+    /// wants_next()).  Only before the first add(); a wrong guess is harmless (the stride still doubles).
+    void expect_frames(long frames) noexcept {
+        if (seen_ != 0 || frames <= 0) return;
+        stride_ = 1;
+        while (frames > static_cast<long>(capacity_) * stride_) stride_ *= 2;
+    }
+
+    /// Would the next frame be kept?  When not, the caller may skip it (pass()) instead of add()ing it.
+    bool wants_next() const noexcept { return seen_ % stride_ == 0; }
+
+    /// Count the next frame as seen without its pixels (only meaningful when !wants_next()).
+    void pass() noexcept { ++seen_; }
+
     /// Sample k (0 <= k < samples()), in YCbCr.
     ycc_view sample(int k) const noexcept { return {samples_ + static_cast<std::size_t>(k) * pixels(), width_, height_}; }
 

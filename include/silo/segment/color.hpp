@@ -47,7 +47,12 @@ inline void convert_to_ycc(rgb_view in, mutable_ycc_view out) noexcept {
     for (int y = 0; y < h; ++y) {
         const rgb8* s = in.row(y);
         ycc8* d = out.row(y);
-        for (int x = 0; x < w; ++x) d[x] = to_ycc(s[x]);
+        for (int x = 0; x < w; ++x) {
+            const ycc8 c = to_ycc(s[x]);
+            d[x].y = c.y; // field by field: a 3-byte struct copy stalls store forwarding
+            d[x].cb = c.cb;
+            d[x].cr = c.cr;
+        }
     }
 }
 

@@ -46,6 +46,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 namespace silo {
 
@@ -244,28 +245,51 @@ inline foreground_result segment_foreground(rgb_view frame, background_view mode
     const float lo2 = lo * lo, hi2 = thr * thr * (1.0f + band) * (1.0f + band), thr2 = thr * thr;
     const bool cut = o.smoothness > 0;
     const float cw = o.chroma_weight;
-    for (int y = 0; y < h; ++y) {
-        const rgb8* f = frame.row(y);
-        const background_pixel* m = model.row(y);
-        ycc8* c = ws.ycc_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-        float* t = ws.terminal_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-        std::uint8_t* cm = ws.cut_mask_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-        for (int x = 0; x < w; ++x) {
-            const ycc8 p = to_ycc(f[x]);
-            c[x] = p;
-            float d2 = deviation_sq(p, m[x], cw);
-            if (o.shadows && d2 > thr2) {
-                const float ratio = (static_cast<float>(p.y) + 0.5f) / (m[x].mean[0] + 0.5f);
-                if (ratio >= o.shadow_min_ratio && ratio <= o.shadow_max_ratio) {
-                    const float zb = (static_cast<float>(p.cb) - 128.0f - ratio * (m[x].mean[1] - 128.0f)) * m[x].inv_spread[1];
-                    const float zr = (static_cast<float>(p.cr) - 128.0f - ratio * (m[x].mean[2] - 128.0f)) * m[x].inv_spread[2];
-                    if (zb * zb + zr * zr <= o.shadow_chroma * o.shadow_chroma) d2 = 0;
+    // One loop per variant, with every option in a local: the byte stores below may alias anything,
+    // so reading options through `o` inside the loop would reload them for every pixel.
+    auto deviation_pass = [&](auto shadows_tag, auto cut_tag) noexcept {
+        constexpr bool shadows = decltype(shadows_tag)::value;
+        constexpr bool with_cut = decltype(cut_tag)::value;
+        const float smin = o.shadow_min_ratio, smax = o.shadow_max_ratio, sc2 = o.shadow_chroma * o.shadow_chroma;
+        for (int y = 0; y < h; ++y) {
+            const rgb8* f = frame.row(y);
+            const background_pixel* m = model.row(y);
+            ycc8* c = ws.ycc_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            float* t = ws.terminal_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            std::uint8_t* cm = ws.cut_mask_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            for (int x = 0; x < w; ++x) {
+                const ycc8 p = to_ycc(f[x]);
+                float d2 = deviation_sq(p, m[x], cw);
+                if constexpr (shadows) {
+                    if (d2 > thr2) {
+                        const float ratio = (static_cast<float>(p.y) + 0.5f) / (m[x].mean[0] + 0.5f);
+                        if (ratio >= smin && ratio <= smax) {
+                            const float zb = (static_cast<float>(p.cb) - 128.0f - ratio * (m[x].mean[1] - 128.0f)) *
+                                             m[x].inv_spread[1];
+                            const float zr = (static_cast<float>(p.cr) - 128.0f - ratio * (m[x].mean[2] - 128.0f)) *
+                                             m[x].inv_spread[2];
+                            if (zb * zb + zr * zr <= sc2) d2 = 0;
+                        }
+                    }
                 }
+                // Field by field: a whole-struct copy of the 3-byte value goes through the stack and
+                // stalls store-to-load forwarding (it cost a third of this loop).
+                c[x].y = p.y;
+                c[x].cb = p.cb;
+                c[x].cr = p.cr;
+                if constexpr (with_cut)
+                    t[x] = d2 <= lo2 ? -1.0f : (d2 >= hi2 ? 1.0f : (std::sqrt(d2) - thr) * inv_ramp);
+                else
+                    cm[x] = d2 > thr2 ? std::uint8_t{255} : std::uint8_t{0};
             }
-            t[x] = d2 <= lo2 ? -1.0f : (d2 >= hi2 ? 1.0f : (std::sqrt(d2) - thr) * inv_ramp);
-            if (!cut) cm[x] = d2 > thr2 ? std::uint8_t{255} : std::uint8_t{0};
         }
-    }
+    };
+    using yes = std::true_type;
+    using no = std::false_type;
+    if (o.shadows)
+        cut ? deviation_pass(yes{}, yes{}) : deviation_pass(yes{}, no{});
+    else
+        cut ? deviation_pass(no{}, yes{}) : deviation_pass(no{}, no{});
 
     // 2. Smoothness weights (computed only for the undecided band) and the cut.
     if (cut) {

@@ -196,50 +196,42 @@ cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace
 
     // 1. Every pixel joins the set of its sign (fixed background for t < 0, foreground for t > 0);
     //    t == 0 is free.  Free pixels are listed in `orphans`.
-    std::int32_t free_count = 0;
-    for (int y = 0; y < h; ++y) {
-        const float* trow = terminal.row(y);
-        const std::ptrdiff_t base = static_cast<std::ptrdiff_t>(y) * w;
-        for (int x = 0; x < w; ++x) {
-            const float t = trow[x];
-            if (!std::isfinite(t)) {
-                result.status = cut_status::bad_weight;
-                return result;
-            }
-            queued[base + x] = 0;
-            if (t < 0.0f) {
-                tree[base + x] = fixed_bg;
-            } else if (t > 0.0f) {
-                tree[base + x] = fixed_fg;
-            } else {
-                tree[base + x] = free_node;
-                orphans[free_count++] = static_cast<std::int32_t>(base + x);
-            }
-        }
-    }
     // 2. Peeling.  A set S of same-sign pixels can be fixed at once when every pixel p in S has
     //    |t(p)| >= the summed weights of its edges that leave S: flipping any part of S to the other
     //    label then never lowers E.  The largest such set is found by removing, until none is left,
     //    pixels that break the rule (their removal can only make their neighbours' edges leave S).
-    //    Only pixels with a neighbour outside their set are ever examined.
-    std::int32_t stack = 0; // worklist in `active`
+    //    Only pixels with a neighbour outside their set are ever examined; they are found while the
+    //    sets are built (comparing with the left and upper neighbours) and kept in `active`.
+    std::int32_t free_count = 0;
+    std::int32_t stack = 0;
     auto push = [&](std::int32_t i) noexcept {
         if (queued[i] || tree[i] == free_node) return;
         queued[i] = 1;
         active[stack++] = i;
     };
     for (int y = 0; y < h; ++y) {
+        const float* trow = terminal.row(y);
         const std::int32_t base = y * w;
+        std::uint8_t* tr_row = tree + base;
+        std::uint8_t* q_row = queued + base;
+        for (int x = 0; x < w; ++x) q_row[x] = 0;
         for (int x = 0; x < w; ++x) {
-            const std::int32_t i = base + x;
-            const std::uint8_t ti = tree[i];
-            if (x + 1 < w && tree[i + 1] != ti) {
-                push(i);
-                push(i + 1);
+            const float t = trow[x];
+            if (!std::isfinite(t)) {
+                result.status = cut_status::bad_weight;
+                return result;
             }
-            if (y + 1 < h && tree[i + w] != ti) {
+            const std::uint8_t ti = t < 0.0f ? fixed_bg : (t > 0.0f ? fixed_fg : free_node);
+            tr_row[x] = ti;
+            const std::int32_t i = base + x;
+            if (ti == free_node) orphans[free_count++] = i;
+            if (x > 0 && tr_row[x - 1] != ti) {
+                push(i - 1);
                 push(i);
-                push(i + w);
+            }
+            if (y > 0 && tree[i - w] != ti) {
+                push(i - w);
+                push(i);
             }
         }
     }
