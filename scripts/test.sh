@@ -323,9 +323,10 @@ fi
 if ((run_asan)); then
   t=$SECONDS
   section "ASan + UBSan (clang): build-asan/"
-  # -O1 -g with assertions on (no NDEBUG); every silo target instrumented.
+  # -O1 with line tables (-g1: enough for sanitizer stack traces, much less
+  # to compile than -g) and assertions on (no NDEBUG); every target instrumented.
   if cmake_build build-asan asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DSILO_SANITIZE=address;undefined" \
+       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" "-DSILO_SANITIZE=address;undefined" \
        -DSILO_BUILD_TESTS=ON -DSILO_BUILD_TOOLS=ON -DSILO_BUILD_FUZZ=ON -DSILO_FUZZ_ENGINE=replay "${werror_cmake[@]}"; then
     export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
     export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
@@ -342,7 +343,7 @@ if ((fuzz_seconds)); then
   t=$SECONDS
   section "libFuzzer (clang): build-fuzz/, ${fuzz_seconds} s per target"
   if cmake_build build-fuzz fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DSILO_FUZZ_ENGINE=libfuzzer -DSILO_SANITIZE= \
+       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DSILO_FUZZ_ENGINE=libfuzzer -DSILO_SANITIZE= \
        -DSILO_BUILD_TESTS=OFF -DSILO_BUILD_TOOLS=OFF -DSILO_BUILD_FUZZ=ON "${werror_cmake[@]}"; then
     mapfile -t targets < <(grep -v -e '^\s*#' -e '^\s*$' fuzz/targets.txt | tr -d ' \t\r')
     for name in "${targets[@]}"; do
