@@ -159,6 +159,11 @@ private:
             err = cur_.error(parse_status::unexpected_token, name, "expected a joint name");
             return false;
         }
+        // A brace inside a name would make "NAME {" ambiguous (and not survive write_bvh): refuse it.
+        if (n.find_first_of("{}") != std::string_view::npos) {
+            err = cur_.error(parse_status::invalid_value, name, "joint name " + quoted(n) + " contains a brace");
+            return false;
+        }
         for (const joint& other : m.joints)
             if (!other.end_site && other.name == n) {
                 err = cur_.error(parse_status::duplicate_name, name, "joint name " + quoted(n) + " used twice");

@@ -94,6 +94,19 @@ TEST_CASE("bvh: invalid files report the exact status, line and column") {
     }
 }
 
+TEST_CASE("bvh: a joint name with a brace is refused (it could not be written back)") {
+    // Found by the round-trip fuzz harness: "ROOT ab{{" read as 'ab{', written as "ROOT ab{".
+    const std::string s = "HIERARCHY\nROOT ab{{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 0\nFrame Time: 1\n";
+    silo::io::motion m;
+    const auto r = parse_text(s, m);
+    CHECK(r.status == parse_status::invalid_value);
+    CHECK(r.line == 2);
+    CHECK(r.column == 6);
+    const std::string ok = "HIERARCHY\nROOT Hips {\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 0\nFrame Time: 1\n";
+    CHECK(parse_text(ok, m).ok()); // a brace on the name's line is still fine
+    CHECK(m.joints[0].name == "Hips");
+}
+
 TEST_CASE("bvh: a missing file is an io_error naming the file") {
     silo::io::motion m;
     const auto r = silo::io::read_bvh_file("no/such/file.bvh", m);
