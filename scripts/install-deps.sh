@@ -7,6 +7,9 @@
 #   --with-clang  also clang and libclang-rt-14-dev (libFuzzer, ASan, UBSan),
 #                 for scripts/test.sh --sanitize and --fuzz
 #   --check       only report what is missing (exit 1 if anything is)
+#   --with-gltf-validator  also node + npm and the pinned Khronos glTF-Validator
+#                 in tests/gltf-validator (npm ci, from the npm registry); a
+#                 failure there only warns: the validator tests then skip
 #
 # As root it runs apt-get update and apt-get install (noninteractive); as
 # another user it prints the exact sudo line to run and exits 1.  Exit 0 means
@@ -17,15 +20,35 @@ packages=(g++ cmake ninja-build meson pkg-config libeigen3-dev libstb-dev libtin
           nlohmann-json3-dev doctest-dev)
 clang_packages=(clang libclang-rt-14-dev)
 check_only=0
+with_gltf_validator=0
 
 for arg in "$@"; do
   case "$arg" in
     --with-clang) packages+=("${clang_packages[@]}") ;;
     --check) check_only=1 ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --with-gltf-validator) with_gltf_validator=1 ;;
+    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
   esac
 done
+
+if ((with_gltf_validator)); then
+  # This machine's Node.js may not be Debian's package: look for the commands.
+  command -v node >/dev/null 2>&1 || packages+=(nodejs)
+  command -v npm >/dev/null 2>&1 || packages+=(npm)
+fi
+
+finish() { # install the validator when asked, then exit 0
+  if ((with_gltf_validator)) && ((check_only == 0)); then
+    local dir
+    dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/gltf-validator"
+    if [[ ! -f "$dir/node_modules/gltf-validator/package.json" ]]; then
+      (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) ||
+        echo "install-deps: warning: npm ci in tests/gltf-validator failed; the glTF validator tests will skip" >&2
+    fi
+  fi
+  exit 0
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -37,7 +60,7 @@ done
 
 if ((${#missing[@]} == 0)); then
   echo "install-deps: all ${#packages[@]} packages are installed"
-  exit 0
+  finish
 fi
 
 echo "install-deps: missing: ${missing[*]}"
@@ -65,3 +88,4 @@ if ((${#still[@]})); then
   exit 1
 fi
 echo "install-deps: installed ${missing[*]}"
+finish
