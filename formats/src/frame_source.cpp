@@ -156,7 +156,9 @@ public:
             std::vector<char> buf(err_path_.begin(), err_path_.end());
             buf.push_back('\0');
             const int fd = ::mkstemp(buf.data());
-            if (fd < 0) return fail(path_, parse_status::io_error, std::string("cannot create a temporary file for ffmpeg's messages: ") + std::strerror(errno));
+            if (fd < 0)
+                return fail(path_, parse_status::io_error,
+                            std::string("cannot create a temporary file for ffmpeg's messages: ") + std::strerror(errno));
             ::close(fd);
             err_path_ = buf.data();
             const std::string cmd = shell_quote(ffmpeg_) + " -hide_banner -loglevel error -nostdin -i " +

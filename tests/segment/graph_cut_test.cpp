@@ -225,8 +225,10 @@ TEST_CASE("segment: grid min cut reports bad input") {
     silo::grid_cut_workspace small;
     CHECK_FALSE(small.reset(std::span<std::byte>(mem.data(), mem.size() / 2), 4, 3));
     CHECK(silo::grid_min_cut(tv, rv, dv, small, ov).status == silo::cut_status::workspace_too_small);
-    silo::grid_cut_workspace other(mem, 3, 4);
-    CHECK(silo::grid_min_cut(tv, rv, dv, other, ov).status == silo::cut_status::workspace_too_small);
+    silo::grid_cut_workspace fewer(mem, 2, 3); // 6 pixels: too few for 12
+    CHECK(silo::grid_min_cut(tv, rv, dv, fewer, ov).status == silo::cut_status::workspace_too_small);
+    silo::grid_cut_workspace other(mem, 3, 4); // 12 pixels in another shape: fine
+    CHECK(silo::grid_min_cut(tv, rv, dv, other, ov).status == silo::cut_status::ok);
     right[5] = -1.0f;
     CHECK(silo::grid_min_cut(tv, rv, dv, ws, ov).status == silo::cut_status::bad_weight);
     right[5] = 0.1f;
@@ -255,4 +257,61 @@ TEST_CASE("segment: grid min cut on a realistic frame decides few pixels by max-
     CHECK(r.free_pixels < w * h / 10);
     CHECK(out[60 * w + 80] == 255);
     CHECK(out[0] == 0);
+}
+
+TEST_CASE("segment: sparse grid min cut equals the dense one, and the workspace can alternate") {
+    std::mt19937 rng(4242);
+    const int w = 30, h = 20;
+    std::vector<std::byte> mem(silo::grid_cut_workspace::required_bytes(w, h));
+    silo::grid_cut_workspace ws(mem, w, h);
+    for (int k = 0; k < 12; ++k) {
+        // Mostly surely-background pixels (t = -1), a few blobs of anything, strong and weak smoothing.
+        grid_problem p = random_problem(w, h, 500u + static_cast<std::uint32_t>(k), k % 3 == 0 ? 2.5f : 0.8f, false);
+        std::vector<std::int32_t> cand;
+        for (int i = 0; i < w * h; ++i) {
+            const int x = i % w, y = i / w;
+            const bool blob = (x - 10) * (x - 10) + (y - 8) * (y - 8) < 30 || (x > 22 && y > 12 && k % 2 == 0);
+            if (blob || rng() % 50 == 0)
+                cand.push_back(i);
+            else
+                p.t[static_cast<std::size_t>(i)] = -1.0f;
+        }
+        if (k == 5) cand.push_back(cand.front()); // a duplicate is harmless
+        const cut_run dense = run_cut(p);
+        auto weight = [&](int x, int y, int dir) -> float {
+            const std::size_t i = static_cast<std::size_t>(y * p.w + x);
+            switch (dir) {
+            case 0: return p.right[i];
+            case 1: return p.right[i - 1];
+            case 2: return p.down[i];
+            default: return p.down[i - static_cast<std::size_t>(p.w)];
+            }
+        };
+        std::vector<std::uint8_t> out(p.t.size(), 9);
+        const silo::cut_result r = silo::grid_min_cut_sparse(silo::float_view(p.t.data(), w, h), cand, weight, ws,
+                                                             silo::mutable_mask_view(out.data(), w, h));
+        REQUIRE(r.status == silo::cut_status::ok);
+        std::vector<bool> fg(out.size());
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            REQUIRE((out[i] == 0 || out[i] == 255));
+            fg[i] = out[i] == 255;
+        }
+        CAPTURE(k);
+        CHECK(energy(p, fg) == doctest::Approx(energy(p, dense.fg)).epsilon(1e-5));
+        // Every other round a dense cut in the same workspace in between: the sparse form must notice.
+        if (k % 2 == 1) {
+            std::vector<std::uint8_t> o2(p.t.size());
+            silo::grid_min_cut(silo::float_view(p.t.data(), w, h), silo::float_view(p.right.data(), w, h),
+                               silo::float_view(p.down.data(), w, h), ws, silo::mutable_mask_view(o2.data(), w, h));
+        }
+    }
+    // No candidates at all: everything is background.
+    std::vector<float> t(static_cast<std::size_t>(w * h), -1.0f);
+    std::vector<std::uint8_t> out(t.size(), 7);
+    auto one = [](int, int, int) { return 1.0f; };
+    const silo::cut_result r = silo::grid_min_cut_sparse(silo::float_view(t.data(), w, h), std::span<const std::int32_t>(),
+                                                         one, ws, silo::mutable_mask_view(out.data(), w, h));
+    CHECK(r.status == silo::cut_status::ok);
+    CHECK(r.x1 < r.x0);
+    for (const auto v : out) CHECK(v == 0);
 }

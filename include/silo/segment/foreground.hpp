@@ -27,7 +27,7 @@
 //   flags) stay in the workspace for the online model's update.
 // Complexity: O(W*H) plus the max-flow, which only sees the undecided band
 //   around the borders.  Memory: caller buffer of
-//   foreground_workspace::required_bytes(W, H) bytes (about 75 bytes a pixel);
+//   foreground_workspace::required_bytes(W, H) bytes (about 85 bytes a pixel);
 //   no allocation.
 // Errors: foreground_status: bad_view, size_mismatch, workspace_too_small.
 #ifndef SILO_SEGMENT_FOREGROUND_HPP_INCLUDED
@@ -45,6 +45,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <type_traits>
 
@@ -124,7 +125,7 @@ public:
         if (cut == 0) return 0;
         const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
         const std::size_t comps = component_capacity(width, height);
-        return 64 + n * (sizeof(ycc8) + sizeof(float) + sizeof(std::int32_t) + 1) + cut +
+        return 64 + n * (sizeof(ycc8) + sizeof(float) + 2 * sizeof(std::int32_t) + 1) + cut +
                connected_components_workspace_bytes(width, height) +
                comps * (sizeof(component_stats) + sizeof(boundary_contrast) + 1) + 64;
     }
@@ -144,6 +145,8 @@ public:
         terminal_ = reinterpret_cast<float*>(p);
         p += n * sizeof(float);
         labels_ = reinterpret_cast<std::int32_t*>(p);
+        p += n * sizeof(std::int32_t);
+        cand_ = reinterpret_cast<std::int32_t*>(p);
         p += n * sizeof(std::int32_t);
         comps_ = component_capacity(width, height);
         stats_ = reinterpret_cast<component_stats*>(p);
@@ -197,6 +200,7 @@ private:
     int width_ = 0, height_ = 0;
     float* terminal_ = nullptr;
     std::int32_t* labels_ = nullptr;
+    std::int32_t* cand_ = nullptr;
     component_stats* stats_ = nullptr;
     boundary_contrast* contrast_ = nullptr;
     std::uint8_t* fate_ = nullptr;
@@ -247,6 +251,10 @@ inline foreground_result segment_foreground(rgb_view frame, background_view mode
     const float cw = o.chroma_weight;
     // One loop per variant, with every option in a local: the byte stores below may alias anything,
     // so reading options through `o` inside the loop would reload them for every pixel.
+    // Bounding box of the pixels that are not surely background (d > threshold * (1 - band)).
+    int rx0 = w, ry0 = h, rx1 = -1, ry1 = -1;
+    std::int32_t* const cand = ws.cand_;
+    std::int32_t ncand = 0;
     auto deviation_pass = [&](auto shadows_tag, auto cut_tag) noexcept {
         constexpr bool shadows = decltype(shadows_tag)::value;
         constexpr bool with_cut = decltype(cut_tag)::value;
@@ -257,6 +265,7 @@ inline foreground_result segment_foreground(rgb_view frame, background_view mode
             ycc8* c = ws.ycc_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
             float* t = ws.terminal_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
             std::uint8_t* cm = ws.cut_mask_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            int first = w, last = -1;
             for (int x = 0; x < w; ++x) {
                 const ycc8 p = to_ycc(f[x]);
                 float d2 = deviation_sq(p, m[x], cw);
@@ -277,10 +286,28 @@ inline foreground_result segment_foreground(rgb_view frame, background_view mode
                 c[x].y = p.y;
                 c[x].cb = p.cb;
                 c[x].cr = p.cr;
+                if (d2 <= lo2) {
+                    if constexpr (with_cut)
+                        t[x] = -1.0f;
+                    else
+                        cm[x] = 0;
+                    continue;
+                }
+                // Not surely background: a candidate for the cut, inside the region the rest of the
+                // frame's work sees.
+                first = x < first ? x : first;
+                last = x;
+                cand[ncand++] = y * w + x;
                 if constexpr (with_cut)
-                    t[x] = d2 <= lo2 ? -1.0f : (d2 >= hi2 ? 1.0f : (std::sqrt(d2) - thr) * inv_ramp);
+                    t[x] = d2 >= hi2 ? 1.0f : (std::sqrt(d2) - thr) * inv_ramp;
                 else
                     cm[x] = d2 > thr2 ? std::uint8_t{255} : std::uint8_t{0};
+            }
+            if (last >= 0) {
+                if (ry1 < 0) ry0 = y;
+                ry1 = y;
+                rx0 = first < rx0 ? first : rx0;
+                rx1 = last > rx1 ? last : rx1;
             }
         }
     };
@@ -291,8 +318,14 @@ inline foreground_result segment_foreground(rgb_view frame, background_view mode
     else
         cut ? deviation_pass(no{}, yes{}) : deviation_pass(no{}, no{});
 
-    // 2. Smoothness weights (computed only for the undecided band) and the cut.
-    if (cut) {
+    // 2. Smoothness weights (computed only for the undecided band) and the cut, in its sparse form:
+    //    only the pixels that are not surely background (listed by the deviation pass) and the band
+    //    around them are looked at; the rest of the frame is fixed background (graph_cut.hpp).
+    int y0 = h, y1 = -1, x0 = w, x1 = -1; // bounding box of the cut's foreground
+    if (cut && ncand == 0) {
+        // Every pixel is surely background: nobody there, and nothing to cut.
+        std::memset(ws.cut_mask_, 0, n);
+    } else if (cut) {
         // <|I_p - I_q|^2> over the neighbour pairs of every fourth row (a quarter of the work, the same mean).
         double sum = 0;
         std::size_t pairs = 0;
@@ -325,33 +358,32 @@ inline foreground_result segment_foreground(rgb_view frame, background_view mode
             const ycc8* p = img + static_cast<std::ptrdiff_t>(y) * w + x;
             return lut[l1(*p, p[off[dir]])];
         };
-        const cut_result cr = grid_min_cut(float_view(ws.terminal_, w, h), weight, ws.cut_ws_,
-                                           mutable_mask_view(ws.cut_mask_, w, h));
+        const cut_result cr = grid_min_cut_sparse(float_view(ws.terminal_, w, h),
+                                                  std::span<const std::int32_t>(ws.cand_, ncand), weight, ws.cut_ws_,
+                                                  mutable_mask_view(ws.cut_mask_, w, h));
         r.cut_pixels = cr.free_pixels;
+        if (cr.x1 >= cr.x0) {
+            x0 = cr.x0;
+            x1 = cr.x1;
+            y0 = cr.y0;
+            y1 = cr.y1;
+        }
+    } else if (ry1 >= 0) {
+        // No cut: the foreground is the thresholded pixels, all inside the deviation pass's region.
+        for (int y = ry0; y <= ry1; ++y) {
+            const std::uint8_t* cm = ws.cut_mask_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            for (int x = rx0; x <= rx1; ++x)
+                if (cm[x]) {
+                    if (y1 < 0) y0 = y;
+                    y1 = y;
+                    x0 = std::min(x0, x);
+                    x1 = std::max(x1, x);
+                }
+        }
     }
 
     // 3. Components, the area and ghost tests, and the selection, all inside the bounding box of
     //    the cut's foreground (labels outside it are not written; nothing reads them).
-    int y0 = h, y1 = -1, x0 = w, x1 = -1;
-    for (int y = 0; y < h; ++y) {
-        const std::uint8_t* cm = ws.cut_mask_ + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-        int first = -1, last = -1;
-        for (int x = 0; x < w; ++x)
-            if (cm[x]) {
-                first = x;
-                break;
-            }
-        if (first < 0) continue;
-        for (int x = w - 1; x >= first; --x)
-            if (cm[x]) {
-                last = x;
-                break;
-            }
-        if (y0 == h) y0 = y;
-        y1 = y;
-        x0 = std::min(x0, first);
-        x1 = std::max(x1, last);
-    }
     for (int y = 0; y < h; ++y) std::fill(out.row(y), out.row(y) + w, std::uint8_t{0});
     ws.roi_ = {0, 0, 0, 0};
     if (y1 < 0) return r; // nothing in the cut: an empty frame

@@ -27,7 +27,8 @@
 // Complexity: O(W*H) set-up; the max-flow part is O(V^2 E |C|) in the worst
 //   case but close to linear on image grids.
 // Memory: a caller buffer of grid_cut_workspace::required_bytes(W, H) bytes
-//   (about 40 bytes a pixel); no allocation.
+//   (about 46 bytes a pixel); no allocation.  A workspace carved for W x H
+//   cuts any grid of at most W * H pixels (a sub-view of the frame, say).
 // Errors: cut_status: bad_view, size_mismatch, workspace_too_small,
 //   bad_weight (a negative or non-finite weight, or a non-finite terminal term).
 #ifndef SILO_SEGMENT_GRAPH_CUT_HPP_INCLUDED
@@ -38,6 +39,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 
@@ -67,6 +69,7 @@ struct cut_result {
     double flow = 0;        ///< max-flow through the free (not pre-fixed) pixels
     int free_pixels = 0;    ///< pixels left to the max-flow after the pre-fixing
     int augmentations = 0;  ///< augmenting paths found
+    int x0 = 0, y0 = 0, x1 = -1, y1 = -1; ///< bounding box of the foreground (x1 < x0: none)
     explicit operator bool() const noexcept { return status == cut_status::ok; }
 };
 
@@ -115,14 +118,21 @@ public:
         alive_ = reinterpret_cast<std::uint8_t*>(p);
         p += n;
         queued_ = reinterpret_cast<std::uint8_t*>(p);
+        p += n;
+        mark_ = reinterpret_cast<std::uint8_t*>(p);
+        p += n;
+        touched_ = reinterpret_cast<std::int32_t*>(p);
         width_ = width;
         height_ = height;
+        sparse_ready_ = false;
         return true;
     }
 
     bool valid() const noexcept { return width_ > 0 && height_ > 0; }
     int width() const noexcept { return width_; }
     int height() const noexcept { return height_; }
+    /// Grids of up to this many pixels can be cut with this workspace (any shape, e.g. a sub-view).
+    std::size_t pixels() const noexcept { return static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_); }
 
     /// Internal: the carved arrays, for the solver in silo::detail.
     struct arrays {
@@ -136,11 +146,16 @@ public:
         std::uint8_t* parent;
         std::uint8_t* alive;
         std::uint8_t* queued;
+        std::uint8_t* mark;
+        std::int32_t* touched;
+        bool* sparse_ready;
     };
-    arrays detail_arrays() noexcept { return {res_, tr_, ts_, dist_, active_, orphans_, tree_, parent_, alive_, queued_}; }
+    arrays detail_arrays() noexcept {
+        return {res_, tr_, ts_, dist_, active_, orphans_, tree_, parent_, alive_, queued_, mark_, touched_, &sparse_ready_};
+    }
 
 private:
-    static constexpr std::size_t bytes_per_pixel = 5 * sizeof(float) + 4 * sizeof(std::int32_t) + 4;
+    static constexpr std::size_t bytes_per_pixel = 5 * sizeof(float) + 5 * sizeof(std::int32_t) + 5;
 
     int width_ = 0, height_ = 0;
     float* res_ = nullptr;          // residual capacity from a pixel to its neighbour, 4 per pixel
@@ -153,6 +168,9 @@ private:
     std::uint8_t* parent_ = nullptr; // direction to the parent, or terminal / orphan
     std::uint8_t* alive_ = nullptr; // bit d: the edge in direction d exists
     std::uint8_t* queued_ = nullptr; // in the active FIFO
+    std::uint8_t* mark_ = nullptr;   // sparse form: 1 candidate, 2 touched non-candidate
+    std::int32_t* touched_ = nullptr; // sparse form: non-candidates the peeling freed
+    bool sparse_ready_ = false;      // sparse form: tree is all fixed_bg, queued and mark all 0
 };
 
 namespace detail::gc {
@@ -165,7 +183,8 @@ inline constexpr std::int32_t infinite_dist = std::numeric_limits<std::int32_t>:
 // neighbour in direction dir.  It is asked only about edges at the border of the pre-fixed sets and
 // inside the free band, which is what keeps a frame's cut cheap.
 template <class Weight>
-cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace& ws, mutable_mask_view out) noexcept {
+cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace& ws, mutable_mask_view out,
+                   bool sparse = false, const std::int32_t* cand = nullptr, std::int32_t ncand = 0) noexcept {
     cut_result result;
     const grid_cut_workspace::arrays arr = ws.detail_arrays();
     float* const res = arr.res;
@@ -178,6 +197,9 @@ cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace
     std::uint8_t* const parent = arr.parent;
     std::uint8_t* const alive = arr.alive;
     std::uint8_t* const queued = arr.queued;
+    std::uint8_t* const mark = arr.mark;
+    std::int32_t* const touched = arr.touched;
+    std::int32_t ntouched = 0;
     const int w = terminal.width, h = terminal.height;
     const std::int32_t n = w * h;
     const std::int32_t offset[4] = {1, -1, w, -w};
@@ -209,29 +231,75 @@ cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace
         queued[i] = 1;
         active[stack++] = i;
     };
-    for (int y = 0; y < h; ++y) {
-        const float* trow = terminal.row(y);
-        const std::int32_t base = y * w;
-        std::uint8_t* tr_row = tree + base;
-        std::uint8_t* q_row = queued + base;
-        for (int x = 0; x < w; ++x) q_row[x] = 0;
-        for (int x = 0; x < w; ++x) {
-            const float t = trow[x];
+    if (sparse) {
+        // Unlisted pixels are fixed background between calls (the invariant of the sparse form);
+        // only the candidates and the pixels the peeling frees are touched, and restored at the end.
+        if (!*arr.sparse_ready) {
+            const std::size_t cap = ws.pixels();
+            std::memset(tree, fixed_bg, cap);
+            std::memset(queued, 0, cap);
+            std::memset(mark, 0, cap);
+            *arr.sparse_ready = true;
+        }
+        *arr.sparse_ready = false; // until the end proves the invariant restored
+        for (std::int32_t k = 0; k < ncand; ++k) {
+            const std::int32_t i = cand[k];
+            if (i < 0 || i >= n || mark[i]) continue; // out of range or listed twice
+            const float t = terminal.at(i % w, i / w);
             if (!std::isfinite(t)) {
                 result.status = cut_status::bad_weight;
                 return result;
             }
+            mark[i] = 1;
             const std::uint8_t ti = t < 0.0f ? fixed_bg : (t > 0.0f ? fixed_fg : free_node);
-            tr_row[x] = ti;
-            const std::int32_t i = base + x;
+            tree[i] = ti;
             if (ti == free_node) orphans[free_count++] = i;
-            if (x > 0 && tr_row[x - 1] != ti) {
-                push(i - 1);
-                push(i);
+        }
+        for (std::int32_t k = 0; k < ncand; ++k) {
+            const std::int32_t i = cand[k];
+            if (i < 0 || i >= n) continue;
+            const int y = i / w, x = i - y * w;
+            const std::uint8_t ti = tree[i];
+            const std::uint8_t a = alive_bits(x, y);
+            for (int dir = 0; dir < 4; ++dir)
+                if ((a & (1u << dir)) && tree[i + offset[dir]] != ti) {
+                    push(i);
+                    push(i + offset[dir]);
+                }
+        }
+    } else {
+        *arr.sparse_ready = false; // the dense form writes every pixel's tree entry
+        for (int y = 0; y < h; ++y) {
+            const float* trow = terminal.row(y);
+            const std::int32_t base = y * w;
+            std::uint8_t* tr_row = tree + base;
+            std::memset(queued + base, 0, static_cast<std::size_t>(w));
+            // Three tight loops per row rather than one with everything in it: the branches below are
+            // rarely taken (most pixels have a neighbour of their own sign), so they cost almost nothing.
+            bool finite = true;
+            for (int x = 0; x < w; ++x) {
+                const float t = trow[x];
+                finite = finite && std::isfinite(t);
+                tr_row[x] = t < 0.0f ? fixed_bg : (t > 0.0f ? fixed_fg : free_node);
             }
-            if (y > 0 && tree[i - w] != ti) {
-                push(i - w);
-                push(i);
+            if (!finite) {
+                result.status = cut_status::bad_weight;
+                return result;
+            }
+            for (int x = 0; x < w; ++x)
+                if (tr_row[x] == free_node) orphans[free_count++] = base + x;
+            for (int x = 1; x < w; ++x)
+                if (tr_row[x] != tr_row[x - 1]) {
+                    push(base + x - 1);
+                    push(base + x);
+                }
+            if (y > 0) {
+                const std::uint8_t* up = tr_row - w;
+                for (int x = 0; x < w; ++x)
+                    if (tr_row[x] != up[x]) {
+                        push(base + x - w);
+                        push(base + x);
+                    }
             }
         }
     }
@@ -248,6 +316,10 @@ cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace
         if (std::fabs(terminal.at(x, y)) >= leaving) continue;
         tree[i] = free_node;
         orphans[free_count++] = i;
+        if (sparse && mark[i] == 0) {
+            mark[i] = 2;
+            touched[ntouched++] = i;
+        }
         for (int dir = 0; dir < 4; ++dir)
             if ((a & (1u << dir)) && tree[i + offset[dir]] == ti) push(i + offset[dir]);
     }
@@ -525,12 +597,44 @@ cut_result min_cut(float_view terminal, const Weight& weight, grid_cut_workspace
     result.flow = flow;
 
     // 4. Labels: the source tree (what the source still reaches) is foreground.
-    for (int y = 0; y < h; ++y) {
-        std::uint8_t* orow = out.row(y);
-        const std::uint8_t* trow = tree + static_cast<std::ptrdiff_t>(y) * w;
-        for (int x = 0; x < w; ++x)
-            orow[x] = (trow[x] == source_tree || trow[x] == fixed_fg) ? std::uint8_t{255} : std::uint8_t{0};
+    auto grow_box = [&](int x, int y) noexcept {
+        if (result.x1 < result.x0) {
+            result.x0 = result.x1 = x;
+            result.y0 = result.y1 = y;
+            return;
+        }
+        result.x0 = x < result.x0 ? x : result.x0;
+        result.x1 = x > result.x1 ? x : result.x1;
+        result.y0 = y < result.y0 ? y : result.y0;
+        result.y1 = y > result.y1 ? y : result.y1;
+    };
+    if (!sparse) {
+        for (int y = 0; y < h; ++y) {
+            std::uint8_t* orow = out.row(y);
+            const std::uint8_t* trow = tree + static_cast<std::ptrdiff_t>(y) * w;
+            for (int x = 0; x < w; ++x) {
+                const bool fg = trow[x] == source_tree || trow[x] == fixed_fg;
+                orow[x] = fg ? std::uint8_t{255} : std::uint8_t{0};
+                if (fg) grow_box(x, y);
+            }
+        }
+        return result;
     }
+    for (int y = 0; y < h; ++y) std::memset(out.row(y), 0, static_cast<std::size_t>(w));
+    auto settle = [&](std::int32_t i) noexcept {
+        const std::uint8_t t = tree[i];
+        if (t == source_tree || t == fixed_fg) {
+            const int y = i / w, x = i - y * w;
+            out.at(x, y) = 255;
+            grow_box(x, y);
+        }
+        tree[i] = fixed_bg; // restore the invariant
+        mark[i] = 0;
+    };
+    for (std::int32_t k = 0; k < ncand; ++k)
+        if (cand[k] >= 0 && cand[k] < n) settle(cand[k]);
+    for (std::int32_t k = 0; k < ntouched; ++k) settle(touched[k]);
+    *arr.sparse_ready = true;
     return result;
 }
 
@@ -539,7 +643,8 @@ inline cut_status check_views(float_view terminal, mutable_mask_view out, const 
     const int w = terminal.width, h = terminal.height;
     if (out.width != w || out.height != h || grid_cut_workspace::required_bytes(w, h) == 0)
         return cut_status::size_mismatch;
-    if (!ws.valid() || ws.width() != w || ws.height() != h) return cut_status::workspace_too_small;
+    if (!ws.valid() || ws.pixels() < static_cast<std::size_t>(w) * static_cast<std::size_t>(h))
+        return cut_status::workspace_too_small;
     return cut_status::ok;
 }
 
@@ -596,6 +701,27 @@ cut_result grid_min_cut(float_view terminal, const Weight& weight, grid_cut_work
     r.status = detail::gc::check_views(terminal, out, ws);
     if (r.status != cut_status::ok) return r;
     return detail::gc::min_cut(terminal, weight, ws, out);
+}
+
+/// The sparse form, for frames in which most pixels are surely background: `terminal` holds t for
+/// every pixel, but only the pixels listed in `candidates` (raster indices y * W + x of the W x H
+/// grid) may have t >= 0; every other pixel must have t < 0.  The cut then costs time in proportion
+/// to the candidates and the band around them, not to the frame: unlisted pixels are kept as fixed
+/// background inside the workspace between calls, and only what a call touches is restored.  The
+/// result is the same as the dense form's when the precondition holds.  Indices out of range are
+/// ignored; `out` is written everywhere.
+template <class Weight>
+cut_result grid_min_cut_sparse(float_view terminal, std::span<const std::int32_t> candidates, const Weight& weight,
+                               grid_cut_workspace& ws, mutable_mask_view out) noexcept {
+    cut_result r;
+    r.status = detail::gc::check_views(terminal, out, ws);
+    if (r.status != cut_status::ok) return r;
+    if (candidates.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+        r.status = cut_status::size_mismatch;
+        return r;
+    }
+    return detail::gc::min_cut(terminal, weight, ws, out, true, candidates.data(),
+                               static_cast<std::int32_t>(candidates.size()));
 }
 
 } // namespace silo

@@ -12,11 +12,12 @@
 //     running average, so the model settles quickly;
 //   * foreground pixels are not updated at all: a person who stands still is
 //     never absorbed into the background (set absorb_frames to let something
-//     that stays put for that many frames join the background, e.g. a parked car);
+//     that stays put for that many frames join the background at ghost_rate,
+//     e.g. a parked car);
 //   * components the ghost test flagged (the model is wrong there: someone
 //     was in view when the model started and has left) are pulled quickly
-//     towards the frame (ghost_rate; their spread is left alone), which is how the model recovers from a
-//     start with a person in view;
+//     towards the frame (ghost_rate; their spread is left alone), which is
+//     how the model recovers from a start with a person in view;
 //   * components below the minimum area (noise) are updated like background;
 //   * once settled, each frame updates only every row_step-th row (cycling),
 //     at row_step times the rate: the same time constant for a quarter of the
