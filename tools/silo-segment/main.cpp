@@ -54,7 +54,8 @@ void print_help() {
         "  --plate-frames N       the first N frames of INPUT show the empty scene: they are the plate\n"
         "  --adapt | --no-adapt   keep learning online after a batch or plate estimate\n"
         "                         (default: plates adapt, batch does not)\n"
-        "  --samples K            frames the batch/plate estimate keeps, 2..64 (default 64)\n"
+        "  --samples K            frames the batch/plate estimate keeps, 2..64 (default 64, or fewer\n"
+        "                         for frames so large that 64 would take over 512 MB)\n"
         "  --learning-rate A      online learning rate per frame (default 0.01)\n"
         "  --noise-floor L[,C]    smallest spread trusted, grey levels, luma and chroma (default 4,2)\n"
         "\n"
@@ -93,6 +94,7 @@ struct args {
     long long plate_frames = 0;
     int adapt = -1; // -1 default, 0 no, 1 yes
     int samples = 64;
+    bool samples_given = false;
     long long start = 0, frames = -1;
     bool stats = false, quiet = false;
     float min_area_pct = -1;
@@ -154,6 +156,7 @@ int parse_args(int argc, char** argv, args& a) {
             if (!value(v)) return need();
             if (!parse_ll(v, k) || k < 2 || k > silo::batch_background::max_samples_limit) return bad("a count 2..64");
             a.samples = static_cast<int>(k);
+            a.samples_given = true;
         } else if (s == "--learning-rate") {
             if (!value(v)) return need();
             if (!parse_float(v, a.online.learning_rate) || a.online.learning_rate <= 0 || a.online.learning_rate > 1)
@@ -371,9 +374,14 @@ int run(const args& a) {
             if (int rc = skip_start(*src, a.start)) return rc;
             limit = mode == bg_mode::plate_frames ? a.plate_frames : a.frames;
         }
-        const std::size_t bytes = silo::batch_background::required_bytes(w, h, a.samples);
+        // Unless --samples says otherwise, large frames keep fewer samples, to stay under 512 MB.
+        int samples = a.samples;
+        constexpr std::size_t budget = std::size_t{512} << 20;
+        while (!a.samples_given && samples > 8 && silo::batch_background::required_bytes(w, h, samples) > budget)
+            samples -= 2;
+        const std::size_t bytes = silo::batch_background::required_bytes(w, h, samples);
         std::vector<std::byte> mem(bytes);
-        silo::batch_background bb(mem, w, h, a.samples);
+        silo::batch_background bb(mem, w, h, samples);
         if (!a.quiet)
             std::fprintf(stderr, "%s: %s background: keeping up to %d sampled frames in memory (%s)\n", tool, mode_name,
                          bb.capacity(), megabytes(bytes).c_str());
