@@ -320,6 +320,24 @@ if ((run_cmake && run_meson && cmake_ok && meson_ok)); then
 fi
 
 # ---------------------------------------------------------------------------
+# Every public header compiles alone with the embedded flags (-fno-exceptions
+# -fno-rtti -Werror, g++ and clang++): scripts/check-headers.sh, one case.
+if ((run_cmake || run_meson)); then
+  t=$SECONDS
+  section "headers: each of include/silo alone, -fno-exceptions -fno-rtti -Werror"
+  hlog="$WORK/headers.log"
+  echo "+ scripts/check-headers.sh"
+  if "$ROOT/scripts/check-headers.sh" >"$hlog" 2>&1; then
+    tail -n 1 "$hlog"
+    record PASS "check: public headers compile alone (-fno-exceptions -fno-rtti -Werror)"
+  else
+    grep -v '^ok ' "$hlog" | head -n 60
+    record FAIL "check: public headers compile alone (-fno-exceptions -fno-rtti -Werror)"
+  fi
+  echo "headers: done $(elapsed "$t")"
+fi
+
+# ---------------------------------------------------------------------------
 if ((run_asan)); then
   t=$SECONDS
   section "ASan + UBSan (clang): build-asan/"
