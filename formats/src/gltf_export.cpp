@@ -76,26 +76,37 @@ private:
 
 // Tapered capsule: south pole, `rings` rings per hemisphere, north pole.  The
 // poles are single vertices (triangle fans) so no triangle is degenerate.
+// Elliptic sections (joint_part::radius_a_v > 0): semi-axes (ru, rv) across and rc
+// = min(ru, rv) along the part; a ring point at (theta, phi) of the end ellipsoid is
+// c + ru cos(phi) cos(theta) u + rv cos(phi) sin(theta) v + rc sin(phi) d, and its
+// normal the ellipsoid's gradient there.  Circular sections are the case ru = rv = rc.
 void add_capsule(mesh_builder& mb, const joint_part& p, int segments, int rings) {
     Eigen::Vector3d a = p.a, b = p.b, d = b - a;
     const double len = d.norm();
     d = len > 0 ? Eigen::Vector3d(d / len) : Eigen::Vector3d::UnitY();
     Eigen::Vector3d u, v;
     frame_around(d, u, v);
+    if (Eigen::Vector3d w = p.u - p.u.dot(d) * d; w.norm() > 1e-9) { // the caller's section axis
+        u = w.normalized();
+        v = d.cross(u);
+    }
+    const double ru_a = p.radius_a, ru_b = p.radius_b;
+    const double rv_a = p.radius_a_v > 0 ? p.radius_a_v : ru_a, rv_b = p.radius_b_v > 0 ? p.radius_b_v : ru_b;
+    const double rc_a = std::min(ru_a, rv_a), rc_b = std::min(ru_b, rv_b);
     const double half_pi = std::numbers::pi / 2;
-    const std::uint32_t south = mb.vertex(a - p.radius_a * d, -d);
+    const std::uint32_t south = mb.vertex(a - rc_a * d, -d);
     std::vector<std::uint32_t> prev, ring(static_cast<std::size_t>(segments));
     // Ring k of 2*rings: k < rings on the hemisphere at a, the rest on the one at b.
     for (int k = 0; k < 2 * rings; ++k) {
         const bool lower = k < rings;
         const double phi = lower ? -half_pi + half_pi * (k + 1) / rings : half_pi * (k - rings) / rings;
         const Eigen::Vector3d& c = lower ? a : b;
-        const double r = lower ? p.radius_a : p.radius_b;
+        const double ru = lower ? ru_a : ru_b, rv = lower ? rv_a : rv_b, rc = lower ? rc_a : rc_b;
         for (int s = 0; s < segments; ++s) {
             const double theta = 2 * std::numbers::pi * s / segments;
-            const Eigen::Vector3d radial = std::cos(theta) * u + std::sin(theta) * v;
-            const Eigen::Vector3d n = std::cos(phi) * radial + std::sin(phi) * d;
-            ring[static_cast<std::size_t>(s)] = mb.vertex(c + r * n, n);
+            const double cu = std::cos(phi) * std::cos(theta), cv = std::cos(phi) * std::sin(theta), cd = std::sin(phi);
+            const Eigen::Vector3d n = (cu / ru * u + cv / rv * v + cd / rc * d).normalized();
+            ring[static_cast<std::size_t>(s)] = mb.vertex(c + ru * cu * u + rv * cv * v + rc * cd * d, n);
         }
         for (std::size_t s = 0; s < ring.size(); ++s) {
             const std::size_t t = (s + 1) % ring.size();
@@ -108,7 +119,7 @@ void add_capsule(mesh_builder& mb, const joint_part& p, int segments, int rings)
         }
         prev = ring;
     }
-    const std::uint32_t north = mb.vertex(b + p.radius_b * d, d);
+    const std::uint32_t north = mb.vertex(b + rc_b * d, d);
     for (std::size_t s = 0; s < prev.size(); ++s) mb.triangle(north, prev[s], prev[(s + 1) % prev.size()]);
 }
 
@@ -492,6 +503,9 @@ std::string check_animated_skeleton(const animated_skeleton& s) {
         if (!finite(p.a) || !finite(p.b)) return who + ": non-finite end point";
         if (!(p.radius_a > 0) || !(p.radius_b > 0) || !std::isfinite(p.radius_a) || !std::isfinite(p.radius_b))
             return who + ": radii must be positive";
+        if (!(p.radius_a_v >= 0) || !(p.radius_b_v >= 0) || !std::isfinite(p.radius_a_v) ||
+            !std::isfinite(p.radius_b_v) || !finite(p.u))
+            return who + ": elliptic radii must be finite and not negative, u finite";
         if (!p.color.allFinite() || p.color.minCoeff() < 0 || p.color.maxCoeff() > 1)
             return who + ": colour components must be in [0, 1]";
     }

@@ -54,6 +54,12 @@ struct joint_part {
     Eigen::Vector3d b = Eigen::Vector3d::Zero(); ///< second end, in the joint's local frame
     double radius_a = 0, radius_b = 0;          ///< > 0
     Eigen::Vector3f color{0.8f, 0.8f, 0.8f};     ///< linear RGB in [0, 1] (COLOR_0)
+    /// Elliptic sections (capsule only; the body model's parts, render_silhouette.hpp):
+    /// radius_a / radius_b lie along `u` (made perpendicular to b - a), radius_a_v /
+    /// radius_b_v along (b - a) x u, and each cap reaches min(section semi-axes) past
+    /// its end.  0 (the default) = a circular section of radius_a / radius_b.
+    Eigen::Vector3d u = Eigen::Vector3d::Zero(); ///< in the joint's local frame; zero: any direction
+    double radius_a_v = 0, radius_b_v = 0;       ///< >= 0
 };
 
 struct animated_skeleton {
