@@ -1,11 +1,14 @@
-// silo-gltf: convert a motion-capture file (BVH, CMU ASF/AMC) into an animated
-// glTF 2.0 figure for Blender, three.js or any glTF viewer.
+// silo-gltf: convert a motion-capture file (BVH, CMU ASF/AMC) or a tracked clip
+// (silo-track's poses.csv) into an animated glTF 2.0 figure for Blender,
+// three.js or any glTF viewer, and a tracked clip also into BVH.
 //
 //   silo-gltf MOCAP -o OUT.glb [--gltf] [--asf SKEL.asf] [--every K] [--scale S]
+//   silo-gltf poses.csv [-o OUT.glb] [--gltf] [--bvh OUT.bvh] [--fps F]
 //
-// In: any file read_mocap_file reads.  Out: OUT.glb, or OUT.gltf + OUT.bin
-// (a skinned figure of bone-shaped capsules, one node per joint, one LINEAR
-// animation; see silo/io/gltf_export.hpp), written atomically.
+// In: any file read_mocap_file reads, or a .csv (read_poses_csv).  Out: OUT.glb,
+// or OUT.gltf + OUT.bin (a skinned figure, one node per joint, one LINEAR
+// animation; see silo/io/gltf_export.hpp and silo/io/track_export.hpp), and
+// OUT.bvh, written atomically.
 // Exit status: 0 written, 1 the input could not be read or the output not
 // written (nothing is left behind), 2 bad usage.
 #include "common/cli.hpp"
@@ -13,6 +16,7 @@
 #include "silo/io/gltf_export.hpp"
 #include "silo/io/mocap_file.hpp"
 #include "silo/io/motion.hpp"
+#include "silo/io/track_export.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -29,14 +33,19 @@ constexpr const char* tool = "silo-gltf";
 
 void print_help() {
     std::printf(
-        "silo-gltf - motion capture (BVH, CMU ASF/AMC) to an animated glTF 2.0 figure\n"
+        "silo-gltf - motion capture (BVH, CMU ASF/AMC) or a tracked clip (poses.csv) to an\n"
+        "animated glTF 2.0 figure (and a tracked clip to BVH)\n"
         "\n"
         "Usage:\n"
         "  silo-gltf MOCAP -o OUT.glb [--gltf] [--asf SKEL.asf] [--every K] [--scale S]\n"
         "            [--fps F] [--no-mesh] [--quiet]\n"
+        "  silo-gltf POSES.csv [-o OUT.glb] [--gltf] [--bvh OUT.bvh] [--fps F] [--no-mesh] [--quiet]\n"
         "\n"
-        "Writes one node per joint, a skinned mesh (a capsule along every bone; left side\n"
-        "blue, right side red) and one animation at the file's frame times.\n"
+        "Writes one node per joint, a skinned mesh (a capsule along every bone, or the body\n"
+        "model's parts for a poses.csv; left side blue, right side red) and one animation at\n"
+        "the frame times.  A poses.csv (silo-track's output: frame + 38 pose parameters) moves\n"
+        "in metres: the image motion of the pelvis divided by the clip's median image scale,\n"
+        "Y up, feet on y = 0 at the first frame, facing the viewer (+Z) at zero yaw.\n"
         "\n"
         "Options:\n"
         "  -o, --output OUT  the .glb to write; with --gltf (or a name ending in .gltf)\n"
@@ -46,7 +55,10 @@ void print_help() {
         "  --every K         keep every K-th frame (default 1: all)\n"
         "  --scale S         metres per file unit (default: the file's unit when it says, as\n"
         "                    ASF does, else 1); CMU BVH conversions: 0.056444\n"
-        "  --fps F           frame rate of an .amc (default 120, CMU's capture rate)\n"
+        "  --fps F           frame rate of an .amc (default 120, CMU's capture rate) or of a\n"
+        "                    poses.csv (default 25, the CASIA-B and PAL video rate)\n"
+        "  --bvh OUT.bvh     (poses.csv only) also the clip as BVH: the body model's skeleton,\n"
+        "                    metres, Zrotation Xrotation Yrotation; -o may then be left out\n"
         "  --no-mesh         the skeleton and its animation only\n"
         "  --quiet           no summary line\n"
         "  -h, --help        this help\n"
@@ -55,6 +67,7 @@ void print_help() {
         "  silo-gltf walk.bvh -o walk.glb --scale 0.056444\n"
         "  silo-gltf 09_06.amc -o run.gltf                  # 09.asf beside it; metres from the ASF\n"
         "  silo-gltf 02_01.amc --asf skeletons/02.asf -o walk.glb --every 4\n"
+        "  silo-gltf out/poses.csv -o out/track.glb --bvh out/track.bvh --fps 25\n"
         "\n"
         "Open the result in Blender (File > Import > glTF 2.0) or any glTF viewer.\n");
 }
@@ -86,17 +99,52 @@ double figure_size(const silo::io::motion& m) {
     return box.sizes().maxCoeff();
 }
 
+// poses.csv -> glTF and/or BVH.
+int convert_track(const std::string& input, const std::string& out, const std::string& bvh_out, bool gltf,
+                  bool mesh, double fps, bool quiet) {
+    silo::io::track_motion t;
+    t.fps = fps;
+    if (const silo::io::parse_result r = silo::io::read_poses_csv_file(input, t.poses, t.frame_numbers); !r)
+        return silo::cli::fail(tool, r.description(), "expected silo-track's poses.csv: a header 'frame,torso_yaw,...' "
+                                                      "and one line per frame");
+    if (t.poses.empty()) return silo::cli::fail(tool, input + ": no poses (only the header)");
+    std::string error;
+    // Refuse what BVH cannot hold (a gap in the frames) before anything is written.
+    if (silo::io::motion check; !bvh_out.empty() && !silo::io::track_to_motion(t, check, error))
+        return silo::cli::fail(tool, input + ": " + error);
+    if (!out.empty()) {
+        silo::io::track_gltf_options go;
+        go.container = gltf ? silo::io::gltf_container::gltf_with_bin : silo::io::gltf_container::glb;
+        go.animation_name = std::filesystem::path(input).stem().string();
+        go.mesh = mesh;
+        if (!silo::io::write_track_gltf(t, out, go, error)) return silo::cli::fail(tool, error);
+    }
+    if (!bvh_out.empty() && !silo::io::write_track_bvh(t, bvh_out, {}, error)) return silo::cli::fail(tool, error);
+    if (!quiet) {
+        const std::size_t first = t.frame_numbers.front(), last = t.frame_numbers.back();
+        const Eigen::Vector3d end = silo::io::track_root_position(t, t.poses.size() - 1) -
+                                    silo::io::track_root_position(t, 0);
+        std::string outputs = out.empty() ? bvh_out : out + (gltf ? " (+ .bin)" : "");
+        if (!out.empty() && !bvh_out.empty()) outputs += ", " + bvh_out;
+        std::printf("%s: %zu poses (frames %zu..%zu), %.3g s at %g fps, %.3g px per metre, pelvis moves %.3g m\n",
+                    outputs.c_str(), t.poses.size(), first, last, double(last - first) / fps, fps,
+                    silo::io::track_reference_scale(t), end.norm());
+    }
+    return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string input, out, asf;
-    bool gltf = false, quiet = false, mesh = true;
+    std::string input, out, asf, bvh_out;
+    bool gltf = false, quiet = false, mesh = true, fps_given = false;
     silo::io::motion_gltf_options o;
     double fps = 120;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const bool takes_value =
-            a == "-o" || a == "--output" || a == "--asf" || a == "--every" || a == "--scale" || a == "--fps";
+            a == "-o" || a == "--output" || a == "--asf" || a == "--every" || a == "--scale" || a == "--fps" ||
+            a == "--bvh";
         if (takes_value && i + 1 >= argc) return silo::cli::usage_error(tool, "option " + a + " needs a value");
         if (a == "-h" || a == "--help") {
             print_help();
@@ -114,6 +162,9 @@ int main(int argc, char** argv) {
         } else if (a == "--fps") {
             if (!parse_positive(argv[++i], fps))
                 return silo::cli::usage_error(tool, "--fps needs a positive number, not '" + std::string(argv[i]) + "'");
+            fps_given = true;
+        } else if (a == "--bvh") {
+            bvh_out = argv[++i];
         } else if (a == "--gltf") {
             gltf = true;
         } else if (a == "--no-mesh") {
@@ -128,9 +179,19 @@ int main(int argc, char** argv) {
             return silo::cli::usage_error(tool, "more than one input file ('" + input + "' and '" + a + "')");
         }
     }
-    if (input.empty()) return silo::cli::usage_error(tool, "missing input MOCAP file");
-    if (out.empty()) return silo::cli::usage_error(tool, "missing -o OUT.glb");
-    if (ends_with_nocase(out, ".gltf")) {
+    if (input.empty()) return silo::cli::usage_error(tool, "missing input MOCAP file or poses.csv");
+    const bool track = ends_with_nocase(input, ".csv");
+    if (!track && !bvh_out.empty())
+        return silo::cli::usage_error(tool, "--bvh converts a poses.csv; '" + input + "' is not a .csv");
+    if (!bvh_out.empty() && !ends_with_nocase(bvh_out, ".bvh"))
+        return silo::cli::usage_error(tool, "the --bvh output must end in .bvh, not '" + bvh_out + "'");
+    if (track && (!asf.empty() || o.every != 1 || o.scale != 0))
+        return silo::cli::usage_error(tool, "--asf, --every and --scale are for motion-capture input, not a poses.csv");
+    if (out.empty() && !(track && !bvh_out.empty()))
+        return silo::cli::usage_error(tool, track ? "missing -o OUT.glb (or --bvh OUT.bvh)" : "missing -o OUT.glb");
+    if (out.empty()) {
+        // --bvh only
+    } else if (ends_with_nocase(out, ".gltf")) {
         gltf = true;
     } else if (gltf) {
         return silo::cli::usage_error(tool, "with --gltf the output must end in .gltf (the .bin goes beside it), not '" +
@@ -138,6 +199,7 @@ int main(int argc, char** argv) {
     } else if (!ends_with_nocase(out, ".glb")) {
         return silo::cli::usage_error(tool, "the output must end in .glb (or .gltf), not '" + out + "'");
     }
+    if (track) return convert_track(input, out, bvh_out, gltf, mesh, fps_given ? fps : 25.0, quiet);
     if (!silo::io::is_mocap_file_name(input))
         return silo::cli::fail(tool, "'" + input + "' is not a motion-capture file name", "expected a .bvh or .amc file");
 
