@@ -245,7 +245,7 @@ parse_result y4m_reader::open(std::FILE* f, std::string source, const y4m_limits
     parse_result r = parse_y4m_header(line, header_, source_, limits_);
     if (!r) return r;
     offset_ = header_.header_bytes;
-    planes_.resize(header_.frame_bytes());
+    planes_.clear(); // grown by read_frame as picture data arrives (see there)
     return r;
 }
 
@@ -282,8 +282,17 @@ parse_result y4m_reader::read_frame(bool& got) {
                          ": the stream ends before its newline");
     }
     offset_ += line.size();
-    const std::size_t need = planes_.size();
-    const std::size_t n = std::fread(planes_.data(), 1, need, f_);
+    // The header's W and H are untrusted: grow the buffer (doubling, from 1 MB) only as the
+    // bytes arrive, so a short stream that declares a huge frame never allocates its size.
+    const std::size_t need = header_.frame_bytes();
+    std::size_t n = 0;
+    while (n < need) {
+        const std::size_t chunk = std::min(need - n, std::max(n, std::size_t{1} << 20));
+        if (planes_.size() < n + chunk) planes_.resize(n + chunk);
+        const std::size_t got_now = std::fread(planes_.data() + n, 1, chunk, f_);
+        n += got_now;
+        if (got_now != chunk) break;
+    }
     offset_ += n;
     if (n != need) {
         if (std::ferror(f_)) return error(parse_status::io_error, offset_, std::string("read error: ") + std::strerror(errno));
