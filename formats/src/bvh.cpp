@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -322,9 +323,14 @@ private:
         cur_.eat_newline();
 
         m.frame_count = frames;
-        m.values.resize(frames * m.channel_count);
         const std::size_t nc = m.channel_count;
+        // 'Frames:' is untrusted: every value takes at least two bytes of text, so reserve no
+        // more than the rest of the input can hold and grow per frame (a short file that
+        // declares millions of frames fails at its end without a huge allocation).
+        m.values.clear();
+        m.values.reserve(std::min(frames * nc, cur_.remaining() / 2 + nc));
         for (std::size_t f = 0; f < frames; ++f) {
+            m.values.resize((f + 1) * nc);
             // Skip blank lines between frames.
             for (;;) {
                 cur_.skip_inline_space();

@@ -51,6 +51,7 @@ public:
     std::size_t line() const noexcept { return line_; }
     std::size_t column() const noexcept { return pos_ - line_start_ + 1; }
     std::size_t offset() const noexcept { return pos_; }
+    std::size_t remaining() const noexcept { return pos_ < text_.size() ? text_.size() - pos_ : 0; }
 
     /// Skip spaces and newlines.  Fails (returns false, sets err) on an over-long line.
     bool skip_space(parse_result& err) {
