@@ -46,6 +46,35 @@ parse_result finish(std::string_view source, stbi_uc* data, int w, int h, int ch
 
 bool channels_ok(int c) { return c == 1 || c == 3 || c == 4; }
 
+// Binary PGM/PPM (P5/P6): stb_image 2.27 ignores a short read of the pixel data and
+// returns the rest of its buffer uninitialised, so a cut file "decodes".  Check that the
+// bytes after the header cover W x H x channels samples.  `head` is the start of the
+// file (at least the header), `total` its size.  Empty string when complete or not P5/P6.
+std::string pnm_truncation(std::span<const std::uint8_t> head, std::size_t total) {
+    if (head.size() < 2 || head[0] != 'P' || (head[1] != '5' && head[1] != '6')) return {};
+    const std::size_t channels = head[1] == '5' ? 1 : 3;
+    std::size_t pos = 2;
+    unsigned long long v[3] = {0, 0, 0};
+    for (unsigned long long& x : v) {
+        for (;;) { // whitespace and '#' comments to the end of the line
+            while (pos < head.size() && std::strchr(" \t\n\v\f\r", head[pos]) && head[pos]) ++pos;
+            if (pos < head.size() && head[pos] == '#') {
+                while (pos < head.size() && head[pos] != '\n' && head[pos] != '\r') ++pos;
+                continue;
+            }
+            break;
+        }
+        if (pos >= head.size() || head[pos] < '0' || head[pos] > '9') return {}; // let stb report it
+        while (pos < head.size() && head[pos] >= '0' && head[pos] <= '9' && x < (1ull << 40))
+            x = x * 10 + (head[pos++] - '0');
+    }
+    ++pos; // the single whitespace byte before the samples
+    const unsigned long long need = v[0] * v[1] * channels * (v[2] > 255 ? 2 : 1);
+    const unsigned long long have = total > pos ? total - pos : 0;
+    if (have >= need) return {};
+    return "binary PNM is truncated: " + std::to_string(have) + " of " + std::to_string(need) + " bytes of pixel data";
+}
+
 std::string size_message(int w, int h, std::size_t max_pixels) {
     return "image is " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the limit of " +
            std::to_string(max_pixels) + " pixels";
@@ -69,6 +98,18 @@ parse_result read_image(const std::string& path, image8& out, const image_read_o
         std::fclose(f);
         return fail(path, parse_status::limit_exceeded, size_message(w, h, options.max_pixels));
     }
+    {
+        std::uint8_t head[1024];
+        const std::size_t n = std::fread(head, 1, sizeof head, f);
+        long total = -1;
+        if (std::fseek(f, 0, SEEK_END) == 0) total = std::ftell(f);
+        std::fseek(f, 0, SEEK_SET);
+        const std::string cut = total < 0 ? std::string() : pnm_truncation({head, n}, static_cast<std::size_t>(total));
+        if (!cut.empty()) {
+            std::fclose(f);
+            return fail(path, parse_status::unexpected_end, cut);
+        }
+    }
     stbi_uc* data = stbi_load_from_file(f, &w, &h, &comp, options.channels);
     std::fclose(f);
     return finish(path, data, w, h, options.channels, out);
@@ -89,6 +130,8 @@ parse_result decode_image(std::span<const std::uint8_t> bytes, std::string_view 
     }
     if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(options.max_pixels))
         return fail(source, parse_status::limit_exceeded, size_message(w, h, options.max_pixels));
+    if (const std::string cut = pnm_truncation(bytes, bytes.size()); !cut.empty())
+        return fail(source, parse_status::unexpected_end, cut);
     stbi_uc* data = stbi_load_from_memory(bytes.data(), len, &w, &h, &comp, options.channels);
     return finish(source, data, w, h, options.channels, out);
 }
