@@ -2,14 +2,14 @@
 # Install the Debian 12 packages that silo's builds and tests need, and only
 # those that are missing (checked with dpkg-query; nothing else is touched).
 #
-#   scripts/install-deps.sh [--with-clang] [--check]
+#   scripts/install-deps.sh [--with-clang] [--with-gltf-validator] [--check]
 #
 #   --with-clang  also clang and libclang-rt-14-dev (libFuzzer, ASan, UBSan),
 #                 for scripts/test.sh --sanitize and --fuzz
 #   --check       only report what is missing (exit 1 if anything is)
-#   --with-gltf-validator  also node + npm and the pinned Khronos glTF-Validator
-#                 in tests/gltf-validator (npm ci, from the npm registry); a
-#                 failure there only warns: the validator tests then skip
+#   --with-gltf-validator  also nodejs + npm (apt, as root) and the pinned Khronos
+#                 glTF-Validator: npm ci in tests/gltf-validator; without root
+#                 and node, or if npm ci fails, it warns: those tests then skip
 #
 # As root it runs apt-get update and apt-get install (noninteractive); as
 # another user it prints the exact sudo line to run and exits 1.  Exit 0 means
@@ -34,17 +34,36 @@ done
 
 if ((with_gltf_validator)); then
   # This machine's Node.js may not be Debian's package: look for the commands.
-  command -v node >/dev/null 2>&1 || packages+=(nodejs)
-  command -v npm >/dev/null 2>&1 || packages+=(npm)
+  node_packages=()
+  command -v node >/dev/null 2>&1 || node_packages+=(nodejs)
+  command -v npm >/dev/null 2>&1 || node_packages+=(npm)
+  if ((${#node_packages[@]})) && ((check_only == 0)) && [[ $(id -u) -ne 0 ]]; then
+    # Optional: do not fail the build dependencies for it.
+    echo "install-deps: warning: no ${node_packages[*]} and not root, so no glTF validator (its tests skip);" \
+         "to add it: sudo apt-get install -y --no-install-recommends ${node_packages[*]}, then run this again" >&2
+    with_gltf_validator=0
+  else
+    packages+=("${node_packages[@]}")
+  fi
 fi
 
 finish() { # install the validator when asked, then exit 0
   if ((with_gltf_validator)) && ((check_only == 0)); then
     local dir
     dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/gltf-validator"
-    if [[ ! -f "$dir/node_modules/gltf-validator/package.json" ]]; then
+    # (Re)install when missing or not the version package.json pins.
+    local want have
+    want=$(cd "$dir" && node -p "require('./package.json').dependencies['gltf-validator']" 2>/dev/null || true)
+    have=$(cd "$dir" && node -p "require('./node_modules/gltf-validator/package.json').version" 2>/dev/null || true)
+    if [[ -z "$have" || "$have" != "$want" ]]; then
+      # npm ci never rewrites the lock file; tests/gltf-validator/.npmrc keeps
+      # any later `npm install` from recording download addresses in it.
       (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) ||
         echo "install-deps: warning: npm ci in tests/gltf-validator failed; the glTF validator tests will skip" >&2
+    fi
+    if grep -q '"resolved"' "$dir/package-lock.json"; then
+      echo "install-deps: warning: tests/gltf-validator/package-lock.json records download addresses" \
+           "(\"resolved\"); regenerate it there with: rm -rf node_modules package-lock.json && npm install" >&2
     fi
   fi
   exit 0

@@ -18,6 +18,7 @@
 #include "silo/body/render_silhouette.hpp"
 
 #include <tiny_gltf.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -426,4 +427,20 @@ TEST_CASE("track export: silo-gltf converts a poses.csv into .glb, .gltf and .bv
         CHECK_FALSE(fs::exists(dir / "x.glb"));
     }
     fs::remove_all(dir);
+}
+
+TEST_CASE("track export: the pinned glTF-Validator's lock file records no download addresses") {
+    const fs::path dir = silo::test::source_dir() / "tests" / "gltf-validator";
+    const std::string lock_text = silo::test::read_text(dir / "package-lock.json");
+    const nlohmann::json lock = nlohmann::json::parse(lock_text, nullptr, false);
+    const nlohmann::json pkg = nlohmann::json::parse(silo::test::read_text(dir / "package.json"), nullptr, false);
+    REQUIRE_FALSE(lock.is_discarded());
+    REQUIRE_FALSE(pkg.is_discarded());
+    CHECK(lock_text.find("\"resolved\"") == std::string::npos);
+    CHECK(lock_text.find("://") == std::string::npos);
+    const std::string pinned = pkg["dependencies"]["gltf-validator"].get<std::string>();
+    CHECK(lock["packages"]["node_modules/gltf-validator"]["version"] == pinned);
+    CHECK(lock["packages"]["node_modules/gltf-validator"].contains("integrity"));
+    // So that a later `npm install` there keeps it that way.
+    CHECK(silo::test::read_text(dir / ".npmrc").find("omit-lockfile-registry-resolved=true") != std::string::npos);
 }
