@@ -13,6 +13,7 @@ option(SILO_BUILD_TOOLS "Build the command-line tools" ${SILO_MAIN_PROJECT})
 option(SILO_BUILD_FUZZ "Build the fuzz harnesses (replay mode unless SILO_FUZZ_ENGINE=libfuzzer)" ${SILO_MAIN_PROJECT})
 set(SILO_FUZZ_ENGINE "replay" CACHE STRING "replay or libfuzzer")
 set_property(CACHE SILO_FUZZ_ENGINE PROPERTY STRINGS replay libfuzzer)
+option(SILO_INSTALL "Install rules: headers, silo_formats, tools, CMake and pkg-config files" ${SILO_MAIN_PROJECT})
 option(SILO_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
 set(SILO_SANITIZE "" CACHE STRING "Sanitizers for every silo target, e.g. address;undefined")
 
@@ -22,6 +23,7 @@ endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+include(GNUInstallDirs) # before the targets: their install include dir is CMAKE_INSTALL_INCLUDEDIR
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # glTF export (formats/src/gltf_export.cpp): only tinygltf's header is used;
@@ -101,7 +103,10 @@ target_include_directories(silo_formats PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(silo_formats PUBLIC silo_core)
 target_include_directories(silo_formats SYSTEM PRIVATE ${SILO_TINYGLTF_INCLUDE_DIR})
-target_link_libraries(silo_formats PRIVATE nlohmann_json::nlohmann_json)
+# Header-only and used inside the library only: BUILD_INTERFACE keeps it out of
+# the exported link interface, so consumers of the installed package need no
+# nlohmann_json (CMake 3.26's BUILD_LOCAL_INTERFACE; Debian 12 has 3.25).
+target_link_libraries(silo_formats PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(silo_formats PRIVATE ${SILO_WARNING_FLAGS})
 
 # --- tools ---------------------------------------------------------------------
@@ -176,5 +181,56 @@ if(SILO_BUILD_FUZZ)
     target_compile_options(${target} PRIVATE ${SILO_WARNING_FLAGS})
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/fuzz")
     set_tests_properties(${target}_corpus PROPERTIES TIMEOUT 300)
+  endforeach()
+endif()
+
+# --- install: cmake --install BUILD --prefix P -----------------------------------
+# P/include/silo (core + silo/io), P/lib/libsilo_formats.a, P/bin/<tools>,
+# P/lib/cmake/silo (find_package(silo): silo::core, silo::formats) and
+# P/lib/pkgconfig/silo.pc, silo-formats.pc (the same .pc templates as Meson's).
+# Everything is relative to P, so --prefix may differ from CMAKE_INSTALL_PREFIX.
+# scripts/package-test.sh builds the consumers of tests/package/ against it.
+if(SILO_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(SILO_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/silo")
+  set_target_properties(silo_core PROPERTIES EXPORT_NAME core)
+  set_target_properties(silo_formats PROPERTIES EXPORT_NAME formats)
+  install(DIRECTORY include/silo formats/include/silo
+          DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" FILES_MATCHING PATTERN "*.hpp")
+  install(TARGETS silo_core silo_formats EXPORT silo-targets
+          ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}") # include dir: the targets' INSTALL_INTERFACE
+  install(EXPORT silo-targets NAMESPACE silo:: FILE silo-targets.cmake DESTINATION "${SILO_CMAKE_DIR}")
+  configure_package_config_file(cmake/silo-config.cmake.in "${PROJECT_BINARY_DIR}/silo-config.cmake"
+    INSTALL_DESTINATION "${SILO_CMAKE_DIR}")
+  # 0.x: a minor version may break the API.
+  write_basic_package_version_file("${PROJECT_BINARY_DIR}/silo-config-version.cmake"
+    COMPATIBILITY SameMinorVersion)
+  install(FILES "${PROJECT_BINARY_DIR}/silo-config.cmake" "${PROJECT_BINARY_DIR}/silo-config-version.cmake"
+          DESTINATION "${SILO_CMAKE_DIR}")
+  if(SILO_TOOL_TARGETS)
+    install(TARGETS ${SILO_TOOL_TARGETS} RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+  endif()
+
+  # pkg-config: prefix found from the .pc file's own place (${pcfiledir}), so
+  # the files stay right under any install prefix; absolute dirs stay absolute.
+  set(SILO_PC_DIR "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+  if(IS_ABSOLUTE "${SILO_PC_DIR}")
+    set(SILO_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+  else()
+    file(RELATIVE_PATH silo_up "/p/${SILO_PC_DIR}" "/p")
+    string(REGEX REPLACE "/$" "" silo_up "${silo_up}")
+    set(SILO_PC_PREFIX "\${pcfiledir}/${silo_up}")
+  endif()
+  foreach(d IN ITEMS INCLUDEDIR LIBDIR)
+    if(IS_ABSOLUTE "${CMAKE_INSTALL_${d}}")
+      set(SILO_PC_${d} "${CMAKE_INSTALL_${d}}")
+    else()
+      set(SILO_PC_${d} "\${prefix}/${CMAKE_INSTALL_${d}}")
+    endif()
+  endforeach()
+  set(SILO_PC_VERSION "${PROJECT_VERSION}")
+  foreach(pc IN ITEMS silo silo-formats)
+    configure_file("cmake/${pc}.pc.in" "${PROJECT_BINARY_DIR}/${pc}.pc" @ONLY)
+    install(FILES "${PROJECT_BINARY_DIR}/${pc}.pc" DESTINATION "${SILO_PC_DIR}")
   endforeach()
 endif()
