@@ -4,9 +4,14 @@
 #
 #   meson setup build-meson && meson test -C build-meson
 #
-# As a subproject: dependency('silo') (core + formats), 'silo-core' (header
-# only) or 'silo-formats'; tests, tools and fuzzers are then never built
-# (doctest's and ETL's pattern).  Sanitizers: -Db_sanitize=address,undefined
+# As a subproject: dependency('silo', fallback: ['silo', 'silo_dep']) (the
+# header-only core) and dependency('silo-formats', fallback: ['silo',
+# 'silo_formats_dep']): the names of the installed pkg-config files, so the
+# same dependency() line finds an installed silo or falls back to the source
+# (tests/package/meson); tests, tools and fuzzers are then never built, and
+# nothing is installed (doctest's and ETL's pattern).  meson install (top
+# level): headers, libsilo_formats.a, tools, silo.pc and silo-formats.pc.
+# Sanitizers: -Db_sanitize=address,undefined
 # (CMake: -DSILO_SANITIZE="address;undefined").
 project('silo', 'cpp',
   version: files('VERSION'),
@@ -66,10 +71,11 @@ endif
 # imported targets), so our warning flags do not apply to them.
 eigen_dep = dependency('eigen3', version: '>= 3.3', include_type: 'system')
 
-# --- silo-core: the header-only core --------------------------------------------
-silo_core_dep = declare_dependency(
+# --- silo (silo_dep): the header-only core ---------------------------------------
+silo_dep = declare_dependency(
   include_directories: include_directories('include'),
-  dependencies: eigen_dep)
+  dependencies: eigen_dep,
+  version: meson.project_version())
 
 # --- silo-formats: the file-format toolkit (may allocate) ------------------------
 # glTF export: only tinygltf's header is used; formats/src/third_party_impl.cpp
@@ -84,18 +90,47 @@ formats_inc = include_directories('formats/include')
 silo_formats_lib = static_library('silo_formats',
   files(list_lines['lists/formats.txt']),
   include_directories: formats_inc,
-  dependencies: [silo_core_dep, json_dep],
+  dependencies: [silo_dep, json_dep],
   cpp_args: warning_flags,
-  implicit_include_directories: false)
+  implicit_include_directories: false,
+  install: is_main)
 silo_formats_dep = declare_dependency(
   link_with: silo_formats_lib,
   include_directories: formats_inc,
-  dependencies: silo_core_dep)
+  dependencies: silo_dep,
+  version: meson.project_version())
 
-silo_dep = silo_formats_dep
+# The pkg-config names (cmake/silo.pc.in, cmake/silo-formats.pc.in).
 meson.override_dependency('silo', silo_dep)
-meson.override_dependency('silo-core', silo_core_dep)
 meson.override_dependency('silo-formats', silo_formats_dep)
+
+# --- install (top level only): the same files as CMake's install rules -----------
+if is_main
+  install_subdir('include/silo', install_dir: get_option('includedir'))
+  install_subdir('formats/include/silo', install_dir: get_option('includedir'))
+  # The .pc files come from CMake's templates (one source for both builds),
+  # with the prefix found from the file's place (${pcfiledir}), as CMake's.
+  pc_dir = get_option('libdir') / 'pkgconfig'
+  pc_conf = configuration_data()
+  if pc_dir.startswith('/')
+    pc_conf.set('SILO_PC_PREFIX', get_option('prefix'))
+  else
+    up = []
+    foreach part : pc_dir.split('/')
+      up += '..'
+    endforeach
+    pc_conf.set('SILO_PC_PREFIX', '${pcfiledir}/' + '/'.join(up))
+  endif
+  foreach d : ['includedir', 'libdir']
+    v = get_option(d)
+    pc_conf.set('SILO_PC_' + d.to_upper(), v.startswith('/') ? v : '${prefix}/' + v)
+  endforeach
+  pc_conf.set('SILO_PC_VERSION', meson.project_version())
+  foreach pc : ['silo', 'silo-formats']
+    configure_file(input: 'cmake' / pc + '.pc.in', output: pc + '.pc', configuration: pc_conf,
+                   format: 'cmake@', install_dir: pc_dir)
+  endforeach
+endif
 
 # --- tools: <build>/tools/NAME, which is SILO_TOOLS_DIR in the tests --------------
 tool_specs = []

@@ -6,5 +6,6 @@ foreach spec : tool_specs
     dependencies: silo_formats_dep,
     include_directories: include_directories('.'),
     cpp_args: warning_flags,
-    implicit_include_directories: false)
+    implicit_include_directories: false,
+    install: true) # tools are built at the top level only
 endforeach
