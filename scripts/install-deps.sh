@@ -7,6 +7,9 @@
 #   --with-clang  also clang and libclang-rt-14-dev (libFuzzer, ASan, UBSan),
 #                 for scripts/test.sh --sanitize and --fuzz
 #   --check       only report what is missing (exit 1 if anything is)
+#   --with-bench-peers  also python3-numpy and python3-opencv, so silo-bench can
+#                 put OpenCV's MOG2 and distanceTransform beside its figures
+#                 (bench/opencv_peers.py; never needed by the build or the tests)
 #   --with-gltf-validator  also nodejs + npm (apt, as root) and the pinned Khronos
 #                 glTF-Validator: npm ci in tests/gltf-validator; without root
 #                 and node, or if npm ci fails, it warns: those tests then skip
@@ -27,7 +30,8 @@ for arg in "$@"; do
     --with-clang) packages+=("${clang_packages[@]}") ;;
     --check) check_only=1 ;;
     --with-gltf-validator) with_gltf_validator=1 ;;
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --with-bench-peers) packages+=(python3-numpy python3-opencv) ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
   esac
 done

@@ -18,8 +18,9 @@
 //   one-time CPU check (scan_isa_active()).  All variants give bit-identical
 //   results (integer sums; tests/library/scan_kernels_test.cpp checks it).
 //   Chosen by measurement (silo-bench --stage scan, BENCHMARKS.md): turning SAD
-//   uses _mm256_sad_epu8 / _mm512_sad_epu8; the chamfer stays scalar (an
-//   unrolled 4-points-per-load loop) because AVX2 gathers measured slower.
+//   uses _mm256_sad_epu8 (the AVX-512BW variant is kept, tested and measured,
+//   but was no faster); the chamfer stays scalar (an unrolled 4-points-per-load
+//   loop) on every CPU because AVX2 gathers measured slower.
 // Input -> output: `count` consecutive descriptors -> `count` uint16 scores.
 // Memory: none.  Complexity: O(count * 128) and O(count * 56) byte operations.
 // Errors: none (the caller checks sizes).
@@ -241,12 +242,13 @@ inline scan_isa scan_isa_active() noexcept {
 }
 
 /// Turning SAD with a given ISA (clamped to what the CPU supports): for tests and silo-bench.
+/// avx512bw runs the AVX2 kernel: the 512-bit one measured no faster (BENCHMARKS.md), and
+/// 512-bit instructions can lower the clock on some CPUs.
 inline void turning_sad_batch_isa(scan_isa isa, const silhouette_descriptor* views, std::size_t count,
                                   const std::uint8_t* query, std::uint16_t* out) noexcept {
 #if SILO_SCAN_X86
     if (isa > scan_isa_active()) isa = scan_isa_active();
-    if (isa == scan_isa::avx512bw) return turning_sad_batch_avx512bw(views, count, query, out);
-    if (isa == scan_isa::avx2) return turning_sad_batch_avx2(views, count, query, out);
+    if (isa >= scan_isa::avx2) return turning_sad_batch_avx2(views, count, query, out);
 #else
     (void)isa;
 #endif
@@ -259,6 +261,12 @@ inline void border_chamfer_batch_isa(scan_isa isa, const silhouette_descriptor* 
     (void)isa;
     border_chamfer_batch_scalar(views, count, grid, out);
 }
+
+/// Names of the variants the public kernels run on this CPU (for reports such as silo-bench's).
+inline const char* turning_sad_variant() noexcept {
+    return scan_isa_active() >= scan_isa::avx2 ? "avx2" : "portable";
+}
+inline const char* border_chamfer_variant() noexcept { return "scalar"; }
 
 /// Turning SAD of each view against `query` (128 bytes): the fastest variant for this CPU.
 inline void turning_sad_batch(const silhouette_descriptor* views, std::size_t count, const std::uint8_t* query,
