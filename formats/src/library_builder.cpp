@@ -60,7 +60,7 @@ bool retarget_file(const std::string& file, const library_build_options& o, cons
     mocap_landmark_map map;
     std::string why;
     if (!map_landmarks(m, map, why)) {
-        error = file + ": " + why;
+        error = why; // names the file already
         return false;
     }
     std::vector<silo::landmark_set> frames;

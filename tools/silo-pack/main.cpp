@@ -182,7 +182,11 @@ int main(int argc, char** argv) {
     }
     if (inputs.empty()) return silo::cli::usage_error(tool, "no motion-capture input given");
     const std::vector<std::string> files = silo::io::expand_mocap_paths(inputs);
-    if (files.empty()) return silo::cli::fail(tool, "no .bvh or .amc files found in the inputs");
+    if (files.empty()) {
+        std::string list;
+        for (const std::string& in : inputs) list += (list.empty() ? "" : ", ") + in;
+        return silo::cli::fail(tool, "no .bvh or .amc files found in " + list);
+    }
     if (motion_stats) {
         std::vector<silo::io::frame_motion_stats> st;
         std::string err;

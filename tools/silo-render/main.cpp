@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
     if (const auto r = silo::io::read_mocap_file(input, m, mo); !r) return silo::cli::fail(tool, r.description());
     silo::io::mocap_landmark_map map;
     std::string err;
-    if (!silo::io::map_landmarks(m, map, err)) return silo::cli::fail(tool, input + ": " + err);
+    if (!silo::io::map_landmarks(m, map, err)) return silo::cli::fail(tool, err); // err names the file
     std::vector<silo::landmark_set> lms;
     silo::io::motion_landmarks(m, map, lms);
     const silo::body_dimensions dims = silo::standard_body_dimensions();

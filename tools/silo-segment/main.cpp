@@ -30,6 +30,11 @@ namespace {
 
 constexpr const char* tool = "silo-segment";
 
+// Frames over 16 Mpixel are refused: the segmentation keeps about 100 bytes a pixel
+// (foreground workspace, background model, batch samples), so this bounds the memory a
+// declared frame size can ask for at under 2 GB.  4K UHD (8.3 Mpixel) is well inside.
+constexpr std::size_t max_frame_pixels = std::size_t{1} << 24;
+
 void print_help() {
     std::printf(
         "silo-segment - person silhouettes from a fixed-camera video: one 0/255 mask PNG per frame\n"
@@ -67,6 +72,8 @@ void print_help() {
         "  --keep largest|all     the largest component (default: one person) or every component\n"
         "  --min-area N[%%]        smallest silhouette, pixels or percent of the frame (default 0.1%%);\n"
         "                         frames with nothing that large get an empty mask\n"
+        "  (a frame that is nearly all foreground - the light changed, the camera moved - keeps its\n"
+        "  mask; the summary counts such frames and names the first one)\n"
         "\n"
         "Frames and output:\n"
         "  -o, --output DIR       folder for the masks (created if missing)\n"
@@ -74,6 +81,7 @@ void print_help() {
         "  --frames N             process at most N frames\n"
         "  --prefix P             mask file name prefix (default mask_)\n"
         "  --ffmpeg PATH          the ffmpeg to use (default: ffmpeg on PATH, or $SILO_FFMPEG)\n"
+        "  (frames over 16 Mpixel are refused: scale such video down first)\n"
         "  --stats                print frame counts and timings (decode, model, segmentation, writing)\n"
         "  --quiet                no progress bar, no notes\n"
         "  -h, --help             this text\n"
@@ -324,14 +332,29 @@ int run(const args& a) {
     namespace fs = std::filesystem;
     silo::io::frame_source_options so;
     so.ffmpeg = a.ffmpeg;
+    so.image.max_pixels = max_frame_pixels;
     std::unique_ptr<silo::io::frame_source> src;
     silo::io::parse_result r = silo::io::open_frame_source(a.input, src, so);
     if (!r) return silo::cli::fail(tool, r.description());
     const int w = src->width(), h = src->height();
-    if (w <= 0 || h <= 0) return silo::cli::fail(tool, a.input + ": the input has no frame size");
-    if (silo::foreground_workspace::required_bytes(w, h) == 0)
-        return silo::cli::fail(tool, a.input + ": frames of " + std::to_string(w) + " x " + std::to_string(h) +
-                                         " are too large");
+    const std::string input_name = a.input == "-" ? std::string("<stdin>") : a.input;
+    if (w <= 0 || h <= 0) return silo::cli::fail(tool, input_name + ": the input has no frame size");
+    if (silo::foreground_workspace::required_bytes(w, h) == 0 ||
+        static_cast<std::size_t>(w) * static_cast<std::size_t>(h) > max_frame_pixels)
+        return silo::cli::fail(tool, input_name + ": frames of " + std::to_string(w) + " x " + std::to_string(h) +
+                                         " are too large (limit 16 Mpixel)",
+                               "scale the video down first, e.g. ffmpeg -i IN -vf scale=1920:-2 OUT");
+    // The frame size comes from a header (y4m, image): decode the first frame before
+    // allocating anything sized by it, so a short file declaring a huge frame fails here.
+    if (src->can_rewind()) {
+        silo::io::frame probe;
+        bool got = false;
+        r = src->next(probe, got);
+        if (!r) return silo::cli::fail(tool, r.description());
+        if (!got) return silo::cli::fail(tool, input_name + ": no frames to segment");
+        r = src->rewind();
+        if (!r) return silo::cli::fail(tool, r.description());
+    }
 
     std::error_code ec;
     fs::create_directories(a.output, ec);
@@ -425,7 +448,8 @@ int run(const args& a) {
     if (total >= 0 && mode != bg_mode::batch) total = std::max<std::int64_t>(0, total - a.start);
     if (a.frames > 0 && (total < 0 || total > a.frames)) total = a.frames;
     silo::cli::progress bar("segment", total > 0 ? static_cast<std::size_t>(total) : 0, a.quiet);
-    long long done = 0, empty = 0;
+    long long done = 0, empty = 0, full = 0;
+    std::int64_t first_full = -1;
     std::string png, err;
     bool first = true;
     for (;;) {
@@ -449,6 +473,9 @@ int run(const args& a) {
         if (online) ob.update(ws);
         t.segment += seconds_since(t0);
         if (fr.empty) ++empty;
+        if (static_cast<double>(fr.area) >= 0.9 * static_cast<double>(n)) {
+            if (full++ == 0) first_full = f.number;
+        }
         t0 = clock_type::now();
         if (!silo::io::encode_png(mask.data(), w, h, 1, w, png))
             return silo::cli::fail(tool, "cannot encode the mask of frame " + std::to_string(f.number));
@@ -459,10 +486,15 @@ int run(const args& a) {
         bar.update(static_cast<std::size_t>(done));
     }
     bar.finish();
-    if (done == 0) return silo::cli::fail(tool, a.input + ": no frames to segment" + (a.start > 0 ? " after --start" : ""));
+    if (done == 0) return silo::cli::fail(tool, input_name + ": no frames to segment" + (a.start > 0 ? " after --start" : ""));
     if (!a.quiet)
         std::fprintf(stderr, "%s: wrote %lld masks to %s (%lld empty frames); background %s%s\n", tool, done,
                      a.output.c_str(), empty, mode_name, online && mode != bg_mode::online ? " + online" : "");
+    if (full > 0)
+        std::fprintf(stderr,
+                     "%s: warning: %lld frames are over 90%% foreground, the first is frame %lld of %s "
+                     "(did the light change or the camera move?)\n",
+                     tool, full, static_cast<long long>(first_full), input_name.c_str());
     if (a.stats) {
         const double seg_fps = t.segment > 0 ? double(done) / t.segment : 0;
         const double model_fps = (t.segment + t.model) > 0 ? double(done) / (t.segment + t.model) : 0;
