@@ -8,6 +8,9 @@
 #   Meson (release, build dir build-meson/)  -> meson test
 # and checks that both builds' silo-tests hold the same doctest test cases
 # (`silo-tests --count` and `-ltc`), so the two builds cannot drift apart.
+# After the CMake build, scripts/package-test.sh installs it into a temporary
+# prefix and builds the consumers of tests/package/ (find_package, pkg-config,
+# Meson subproject): cases "package: install|cmake|pkgconfig|meson".
 #   --cmake-only / --meson-only  only one of the two builds
 #   --sanitize      instead: clang ASan+UBSan build in build-asan/ (CMake,
 #                   SILO_SANITIZE=address;undefined), suite run with halt_on_error
@@ -335,6 +338,24 @@ if ((run_cmake || run_meson)); then
     record FAIL "check: public headers compile alone (-fno-exceptions -fno-rtti -Werror)"
   fi
   echo "headers: done $(elapsed "$t")"
+fi
+
+# ---------------------------------------------------------------------------
+# Packaging: install build/ (already built: no compiling) into a temporary
+# prefix, build and run tests/package/'s consumers against it and against this
+# source tree as a Meson subproject (which compiles silo_formats once more).
+if ((run_cmake && cmake_ok)); then
+  t=$SECONDS
+  section "package: install build/, consumers in tests/package/"
+  pkg_flags=(--build-dir build)
+  ((werror)) && pkg_flags+=(--werror)
+  echo "+ scripts/package-test.sh ${pkg_flags[*]}"
+  "$ROOT/scripts/package-test.sh" "${pkg_flags[@]}" >"$WORK/package.out" 2>&1
+  cat "$WORK/package.out"
+  sed -n 's/^\(PASS\|FAIL\) \(package: [a-z]*\).*/\1 \2/p' "$WORK/package.out" >"$WORK/package.cases"
+  while read -r status name; do record "$status" "$name"; done <"$WORK/package.cases"
+  [[ -s "$WORK/package.cases" ]] || record FAIL "package: scripts/package-test.sh (no result)"
+  echo "package: done $(elapsed "$t")"
 fi
 
 # ---------------------------------------------------------------------------
