@@ -33,6 +33,11 @@ parse_result finish(std::string_view source, stbi_uc* data, int w, int h, int ch
         return fail(source, parse_status::invalid_value,
                     std::string("cannot decode image: ") + (why ? why : "unknown error"));
     }
+    // stb_image can return pixels for a header it read as 0 pixels wide or high (a PNM
+    // whose magic is followed by garbage): not an image.
+    if (w <= 0 || h <= 0)
+        return fail(source, parse_status::invalid_value,
+                    "cannot decode image: it is " + std::to_string(w) + " x " + std::to_string(h) + " pixels");
     const std::size_t bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(channels);
     out.width = w;
     out.height = h;
