@@ -96,7 +96,7 @@ inline dt_status edt_check(int w, int h, std::size_t ws_bytes, mutable_float_vie
 inline void edt_passes(edt_workspace ws, mutable_float_view out, mutable_index_view nearest) noexcept {
     const int w = out.width;
     const int h = out.height;
-    constexpr float inf = std::numeric_limits<float>::infinity();
+    constexpr float far = std::numeric_limits<float>::infinity();
     const bool labels = nearest.data != nullptr;
 
     // Pass 1, columns: the 1-D distance to the nearest seed above, then below.  Swept row by
@@ -158,7 +158,7 @@ inline void edt_passes(edt_workspace ws, mutable_float_view out, mutable_index_v
         }
         if (k < 0) { // no seed reaches this row
             for (int q = 0; q < w; ++q) {
-                o[q] = inf;
+                o[q] = far;
                 if (labels) lab[q] = -1;
             }
             continue;

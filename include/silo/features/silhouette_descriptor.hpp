@@ -107,8 +107,11 @@ inline float turning_distance_q(const std::uint8_t* a, const std::uint8_t* b) no
 /// @param[in]  workspace   describe_workspace_bytes(w, h) bytes, 8-byte aligned
 /// @param[out] out         the descriptor; centre/height are left 0 (the caller knows the frame units)
 /// @param[out] frame       the silhouette's bounding-box centre and height in pixels
+/// @param[out] contour_out optional: set to the traced border pixels (they live in `workspace`,
+///                         valid until it is reused) - lookup builds its chamfer grid from them
 inline describe_status describe_silhouette(mask_view mask, std::span<std::byte> workspace, silhouette_descriptor& out,
-                                           silhouette_frame& frame) noexcept {
+                                           silhouette_frame& frame,
+                                           std::span<const point2i>* contour_out = nullptr) noexcept {
     if (!mask.is_valid()) return describe_status::bad_view;
     const std::size_t trace_bytes = trace_contour_workspace_bytes(mask.width, mask.height);
     const std::size_t cap = describe_contour_capacity(mask.width, mask.height);
@@ -124,6 +127,7 @@ inline describe_status describe_silhouette(mask_view mask, std::span<std::byte> 
     if (tr.status == trace_status::capacity_exceeded) return describe_status::contour_too_long;
     if (!tr.ok()) return describe_status::bad_view;
     const std::span<const point2i> c(contour.data(), tr.written);
+    if (contour_out) *contour_out = c;
 
     float trace[descriptor_turning_samples];
     const turning_status ts = turning_angle(c, std::span<float>(trace, descriptor_turning_samples));

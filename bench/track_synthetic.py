@@ -1,0 +1,151 @@
+#!/usr/bin/env python3
+"""The paper's synthetic experiment (§3.1, Figs. 7-8) as one command.
+
+    python3 bench/track_synthetic.py [--build DIR] [--library LIB] [--write docs/tracking-synthetic.md]
+
+For each trial kept out of the library (data/eval: the walk 16_15 and the
+dance 05_03) and each condition (normal, thin, heavy, noisy) it renders 100
+frames with silo-render (side view, figure 150 px tall, 480x240 so the walk
+stays in view), tracks them with silo-track, and scores the 20 points with
+silo-eval (RMS per axis; depth shifted by one clip-wide constant).  It runs
+three trackers on every input:
+  * "chain": the settings of the experiment (second-order chain);
+  * "first-order": the default, faster chain;
+  * "oracle": every frame's candidate closest to the truth (the best any chain
+    could do with these library hits; an upper bound of retrieval).
+The library defaults to the quick start's (data/mocap -> default.silo), built
+if missing.  The tracker settings were chosen on 02_01 rendered the same way
+and tracked against a library built without 02_01 (not on these trials).
+Needs only python3 (no numpy).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PAPER = {  # Fig. 8: horizontal, vertical, line of sight (pixels)
+    "normal": (1.5, 1.0, 1.9),
+    "thin": (1.2, 1.4, 1.9),
+    "heavy": (3.4, 1.2, 3.4),
+    "noisy": (1.1, 0.9, 1.7),
+}
+CONDITIONS = {
+    "normal": ["--shape", "normal"],
+    "thin": ["--shape", "thin"],
+    "heavy": ["--shape", "heavy"],
+    "noisy": ["--shape", "normal", "--noise", "0.02"],
+}
+TRIALS = [
+    ("walk 16_15", "data/eval/mocap/asf-amc/16/16_15.amc"),
+    ("dance 05_03", "data/eval/mocap/asf-amc/05/05_03.amc"),
+]
+RENDER = ["--frames", "100", "--azimuth", "90", "--figure-height", "150", "--size", "480x240", "--quiet"]
+TRACKERS = {
+    "chain": ["--second-order", "--hits", "40", "--lambda", "0.5", "--lambda2", "0.5"],
+    "first-order": [],
+    "oracle": None,  # filled per input (needs the truth file)
+}
+
+
+def run(cmd):
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        sys.exit("failed: %s\n%s" % (" ".join(cmd), r.stderr))
+    return r.stdout
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"), help="CMake build folder (tools in BUILD/tools)")
+    ap.add_argument("--library", default=os.path.join(ROOT, "out", "quickstart", "default.silo"))
+    ap.add_argument("--work", default=None, help="folder for renders and tracks (default: a temporary one)")
+    ap.add_argument("--write", default=None, help="write the Markdown report here")
+    args = ap.parse_args()
+    tools = os.path.join(args.build, "tools")
+    for t in ("silo-render", "silo-track", "silo-eval", "silo-pack"):
+        if not os.path.exists(os.path.join(tools, t)):
+            sys.exit("%s not found in %s: build first (bash scripts/test.sh, or cmake --build build)" % (t, tools))
+    if not os.path.exists(args.library):
+        os.makedirs(os.path.dirname(args.library), exist_ok=True)
+        print("building the default library %s" % args.library, file=sys.stderr)
+        run([os.path.join(tools, "silo-pack"), os.path.join(ROOT, "data", "mocap"), "-o", args.library, "--quiet"])
+    work = args.work or tempfile.mkdtemp(prefix="silo-synthetic-")
+    lib_info = json.loads(run([os.path.join(tools, "silo-pack"), "--inspect", args.library]))
+
+    results = {}  # (trial, condition, tracker) -> eval json
+    fps = {}
+    for trial, path in TRIALS:
+        for cond, flags in CONDITIONS.items():
+            tag = "%s-%s" % (os.path.basename(path).split(".")[0], cond)
+            masks = os.path.join(work, tag)
+            run([os.path.join(tools, "silo-render"), os.path.join(ROOT, path), "-o", masks] + RENDER + flags)
+            truth = os.path.join(masks, "truth.json")
+            for tracker, tflags in TRACKERS.items():
+                if tflags is None:
+                    tflags = TRACKERS["chain"] + ["--oracle", truth]
+                out = os.path.join(work, tag + "-" + tracker)
+                run([os.path.join(tools, "silo-track"), masks, "-l", args.library, "-o", out, "--quiet"] + tflags)
+                ev = json.loads(run([os.path.join(tools, "silo-eval"), os.path.join(out, "points20.json"), truth, "--json"]))
+                results[(trial, cond, tracker)] = ev
+                with open(os.path.join(out, "report.json")) as f:
+                    fps[(trial, cond, tracker)] = json.load(f)["tracking_fps"]
+                o = ev["overall"]
+                print("%-12s %-7s %-12s %6.2f %6.2f %6.2f%s  (%.0f frames/s)" % (
+                    trial, cond, tracker, o["horizontal"], o["vertical"], o["line_of_sight"],
+                    "  mirrored" if ev["mirrored"] else "", fps[(trial, cond, tracker)]), file=sys.stderr)
+
+    lines = []
+    cmd = "python3 bench/track_synthetic.py --write docs/tracking-synthetic.md"
+    lines.append("# The synthetic experiment (paper §3.1, Figs. 7-8)\n")
+    lines.append("Made by `%s` (%s). Every number below is from that one run.\n" % (cmd, time.strftime("%Y-%m-%d")))
+    lines.append("- **Input:** the trials kept out of the library (`data/eval`): the walk 16_15 and the dance 05_03, "
+                 "100 frames each (30 fps), rendered by `silo-render` in side view (azimuth 90°), figure 150 px tall, "
+                 "480×240 (so the walk stays in view), in four conditions: the standard body (normal), the thin and "
+                 "heavy bodies (tracked with the standard one), and normal with 2% of the pixels flipped (noisy).")
+    lines.append("- **Library:** `%s`: %d poses, %d views (%d azimuths, level), built from `data/mocap` by `silo-pack`." % (
+        os.path.basename(args.library), lib_info["poses"], lib_info["views"], lib_info["views_per_pose"]))
+    lines.append("- **Metric:** `silo-eval`: RMS deviation of the 20 points per axis, in pixels; the line of sight is "
+                 "shifted by one constant per clip so its mean matches the truth's (as in the paper). A parallel "
+                 "view cannot tell a clip from its kinetic jump (left and right exchanged, depth reflected: the same "
+                 "silhouettes in every frame); `silo-eval` scores whichever of the two labellings fits, once per "
+                 "clip, and says so (marked *m*). Swaps inside a clip still count in full.")
+    lines.append("- **Trackers:** *chain* = `silo-track %s` (second-order chain, Eq. 5: it tells a leg that swings "
+                 "through a crossing from one that bounces back); *first-order* = the default `silo-track` (Eq. 4 only); "
+                 "*oracle* = the candidate nearest the truth in every frame, then the same smoothing: what a perfect "
+                 "chain could reach with these hits. Refinement (simplex, §2.4) is not implemented yet: every row is "
+                 "without it. The settings were chosen on 02_01 tracked against a library built without it.\n" %
+                 " ".join(TRACKERS["chain"]))
+    for trial, _ in TRIALS:
+        lines.append("## %s\n" % trial)
+        lines.append("| condition | tracker | horizontal | vertical | line of sight | paper (h / v / los) | frames/s |")
+        lines.append("|---|---|---|---|---|---|---|")
+        for cond in CONDITIONS:
+            for tracker in TRACKERS:
+                ev = results[(trial, cond, tracker)]
+                o = ev["overall"]
+                p = PAPER[cond] if tracker == "chain" and trial.startswith("walk") else None
+                lines.append("| %s | %s | %.2f | %.2f | %.2f%s | %s | %.0f |" % (
+                    cond, tracker, o["horizontal"], o["vertical"], o["line_of_sight"], " *m*" if ev["mirrored"] else "",
+                    "%.1f / %.1f / %.1f" % p if p else "", fps[(trial, cond, tracker)]))
+        lines.append("")
+        lines.append("Per point, *chain*, normal condition:\n")
+        lines.append("| point | horizontal | vertical | line of sight |")
+        lines.append("|---|---|---|---|")
+        for pt in results[(trial, "normal", "chain")]["points"]:
+            lines.append("| %s | %.2f | %.2f | %.2f |" % (pt["name"], pt["horizontal"], pt["vertical"], pt["line_of_sight"]))
+        lines.append("")
+    text = "\n".join(lines) + "\n"
+    if args.write:
+        with open(args.write, "w") as f:
+            f.write(text)
+        print("wrote %s" % args.write, file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,113 @@
+// points20.json reader (formats/include/silo/io/points_json.hpp).
+#include "silo/io/points_json.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+namespace silo::io {
+
+namespace {
+
+parse_result failure(parse_status s, std::string_view source, std::string message) {
+    parse_result r;
+    r.status = s;
+    r.source = std::string(source);
+    r.message = std::move(message);
+    return r;
+}
+
+// Line and column of a byte offset, for JSON syntax errors.
+void locate(std::span<const std::uint8_t> bytes, std::size_t offset, parse_result& r) {
+    r.byte_offset = offset;
+    r.line = 1;
+    r.column = 1;
+    for (std::size_t i = 0; i < offset && i < bytes.size(); ++i) {
+        if (bytes[i] == '\n') {
+            ++r.line;
+            r.column = 1;
+        } else {
+            ++r.column;
+        }
+    }
+}
+
+} // namespace
+
+parse_result parse_points_json(std::span<const std::uint8_t> bytes, std::string_view source, points_file& out) {
+    out = points_file{};
+    // The SAX-free DOM parse without exceptions: a discarded value on error, the position from a
+    // second pass with a callback-less parser that reports it.
+    nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+    if (j.is_discarded()) {
+        // Find the error position: accept() stops at the first bad byte; bisect on prefixes is
+        // too slow, so use the sax interface's parse_error position.
+        struct position_sax : nlohmann::json_sax<nlohmann::json> {
+            std::size_t pos = 0;
+            std::string what;
+            bool null() override { return true; }
+            bool boolean(bool) override { return true; }
+            bool number_integer(number_integer_t) override { return true; }
+            bool number_unsigned(number_unsigned_t) override { return true; }
+            bool number_float(number_float_t, const string_t&) override { return true; }
+            bool string(string_t&) override { return true; }
+            bool binary(binary_t&) override { return true; }
+            bool start_object(std::size_t) override { return true; }
+            bool key(string_t&) override { return true; }
+            bool end_object() override { return true; }
+            bool start_array(std::size_t) override { return true; }
+            bool end_array() override { return true; }
+            bool parse_error(std::size_t p, const std::string&, const nlohmann::detail::exception&) override {
+                pos = p;
+                return false;
+            }
+        } sax;
+        nlohmann::json::sax_parse(bytes.begin(), bytes.end(), &sax, nlohmann::json::input_format_t::json, false);
+        parse_result r = failure(parse_status::unexpected_token, source, "not valid JSON");
+        locate(bytes, sax.pos > 0 ? sax.pos - 1 : 0, r);
+        return r;
+    }
+    if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array())
+        return failure(parse_status::invalid_value, source, "expected an object with a \"frames\" array (points20.json layout)");
+    if (j.contains("names") && j["names"].is_array())
+        for (const auto& n : j["names"]) out.names.push_back(n.is_string() ? n.get<std::string>() : std::string("?"));
+    std::size_t k = 0;
+    for (const auto& f : j["frames"]) {
+        const std::string where = "frames[" + std::to_string(k) + "]";
+        if (!f.is_object() || !f.contains("points") || !f["points"].is_array())
+            return failure(parse_status::invalid_value, source, where + " has no \"points\" array");
+        long index = long(k);
+        if (f.contains("index")) {
+            if (!f["index"].is_number_integer()) return failure(parse_status::bad_number, source, where + ".index is not an integer");
+            index = f["index"].get<long>();
+        }
+        if (out.frames.count(index)) return failure(parse_status::duplicate_name, source, where + ": index " + std::to_string(index) + " appears twice");
+        std::vector<std::array<double, 3>> pts;
+        std::size_t q = 0;
+        for (const auto& pt : f["points"]) {
+            if (!pt.is_array() || pt.size() != 3 || !pt[0].is_number() || !pt[1].is_number() || !pt[2].is_number())
+                return failure(parse_status::invalid_value, source,
+                               where + ".points[" + std::to_string(q) + "] is not [x, y, depth]");
+            const std::array<double, 3> p{pt[0].get<double>(), pt[1].get<double>(), pt[2].get<double>()};
+            if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+                return failure(parse_status::bad_number, source, where + ".points[" + std::to_string(q) + "] is not finite");
+            pts.push_back(p);
+            ++q;
+        }
+        out.frames.emplace(index, std::move(pts));
+        ++k;
+    }
+    return {};
+}
+
+parse_result read_points_json(const std::string& path, points_file& out) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return failure(parse_status::io_error, path, "cannot open file");
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) return failure(parse_status::io_error, path, "read error");
+    return parse_points_json(bytes, path, out);
+}
+
+} // namespace silo::io

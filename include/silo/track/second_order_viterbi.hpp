@@ -1,0 +1,196 @@
+// silo/track/second_order_viterbi.hpp - the chain with two-frame memory that
+// Delta(2) needs (paper §2.3, Eq. 5).
+//
+// What: minimises  sum_i zeta_i(c_i) + sum_i D1(c_{i-1}, c_i) + sum_i D2(c_{i-2}, c_{i-1}, c_i)
+//   exactly, by dynamic programming over PAIR states (c_{i-1}, c_i): the cost
+//   of pair (a, b) at frame i is zeta(b) + D1(a, b) + min_h [cost(h, a) at i-1
+//   + D2(h, a, b)].  WHY: a change in velocity (D2) tells a leg that swings on
+//   through a crossing from one that bounces back - the left-right swap a
+//   first-order chain cannot see, since both have the same displacement.
+//   The second frame of the clip (no h yet) uses D1 only.  A skipped frame
+//   breaks the velocity: the next real frame restarts from single states
+//   (D1 over the gap; D2 only over two unbroken one-frame steps).
+// Input -> output: per frame n <= MaxCandidates unary costs, callables
+//   d1(a, b, gap) and d2(h, a, b) -> candidate index per frame.
+// Complexity: O(n^3) d2 calls per frame (n = 60: 216k).  Memory: caller
+//   storage of window x MaxCandidates^2 16-bit back-pointers, and
+//   2 x MaxCandidates^2 floats inside; nothing is allocated.
+// Errors: viterbi_status (shared with viterbi.hpp).
+#pragma once
+
+#include "silo/track/viterbi.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+
+namespace silo {
+
+template <std::size_t MaxCandidates>
+class second_order_viterbi {
+    static_assert(MaxCandidates > 0 && MaxCandidates < 65535, "back-pointers are 16-bit");
+
+public:
+    static constexpr std::uint16_t none = 0xFFFF;
+    static constexpr std::size_t pairs = MaxCandidates * MaxCandidates;
+
+    /// One frame of back-pointers: for pair (a, b) = a * MaxCandidates + b, the candidate h
+    /// of frame i-2 on the best path into it (none when the pair starts a path).
+    struct frame_record {
+        std::uint16_t count = 0;   ///< candidates in this frame; 0 for a skipped frame
+        std::uint16_t restarted = 0; ///< 1: pairs were built from the previous real frame's collapsed pairs (a gap)
+        std::uint16_t from[pairs];
+        std::uint16_t restart[MaxCandidates]; ///< when restarted: best h of frame i-2 for each a of frame i-1
+    };
+
+    explicit second_order_viterbi(std::span<frame_record> storage) noexcept : storage_(storage) {}
+
+    void reset() noexcept {
+        frames_ = 0;
+        n_prev_ = n_prev2_ = 0;
+        gap_ = 0;
+        single_ = true;
+        pair_gap_ = false;
+    }
+    std::size_t frames() const noexcept { return frames_; }
+    std::size_t capacity() const noexcept { return storage_.size(); }
+
+    template <class D1, class D2>
+    viterbi_status push(std::span<const float> unary, D1&& d1, D2&& d2) {
+        const std::size_t n = unary.size();
+        constexpr float inf = std::numeric_limits<float>::infinity();
+        if (n > MaxCandidates) return viterbi_status::too_many_candidates;
+        if (n == 0) return viterbi_status::no_candidates;
+        if (frames_ + 1 > storage_.size()) return viterbi_status::capacity_exceeded;
+        frame_record& rec = storage_[frames_];
+        rec.count = static_cast<std::uint16_t>(n);
+        rec.restarted = 0;
+        if (n_prev_ == 0) {
+            // First real frame (or first after a reset): single states.
+            for (std::size_t b = 0; b < n; ++b) single_cost_[b] = unary[b];
+            single_ = true;
+        } else if (single_ || gap_ > 0) {
+            // Previous frame holds single states (clip start) or a gap broke the velocity:
+            // pair (a, b) = single(a) + D1 over the gap.
+            const std::size_t gap = gap_ + 1;
+            // With a gap after pair states, collapse them to singles first.
+            if (!single_) {
+                rec.restarted = 1;
+                for (std::size_t a = 0; a < n_prev_; ++a) {
+                    float best = inf;
+                    std::uint16_t arg = none;
+                    for (std::size_t h = 0; h < n_prev2_; ++h)
+                        if (cost_[h * MaxCandidates + a] < best) {
+                            best = cost_[h * MaxCandidates + a];
+                            arg = static_cast<std::uint16_t>(h);
+                        }
+                    single_cost_[a] = best;
+                    rec.restart[a] = arg;
+                }
+            }
+            for (std::size_t a = 0; a < n_prev_; ++a)
+                for (std::size_t b = 0; b < n; ++b) {
+                    next_[a * MaxCandidates + b] = single_cost_[a] + unary[b] + static_cast<float>(d1(a, b, gap));
+                    rec.from[a * MaxCandidates + b] = none;
+                }
+            std::copy(next_, next_ + pairs, cost_);
+            pair_gap_ = gap > 1;
+            single_ = false;
+        } else {
+            // D2 needs two unbroken steps; after a gap the first step's velocity is not one frame's.
+            const bool use_d2 = !pair_gap_;
+            for (std::size_t a = 0; a < n_prev_; ++a)
+                for (std::size_t b = 0; b < n; ++b) {
+                    float best = inf;
+                    std::uint16_t arg = none;
+                    for (std::size_t h = 0; h < n_prev2_; ++h) {
+                        const float c = cost_[h * MaxCandidates + a];
+                        if (!(c < best)) continue; // d2 >= 0: cannot win
+                        const float t = use_d2 ? c + static_cast<float>(d2(h, a, b)) : c;
+                        if (t < best) {
+                            best = t;
+                            arg = static_cast<std::uint16_t>(h);
+                        }
+                    }
+                    next_[a * MaxCandidates + b] = best + unary[b] + static_cast<float>(d1(a, b, std::size_t{1}));
+                    rec.from[a * MaxCandidates + b] = arg;
+                }
+            std::copy(next_, next_ + pairs, cost_);
+            pair_gap_ = false;
+        }
+        n_prev2_ = n_prev_;
+        n_prev_ = n;
+        gap_ = 0;
+        ++frames_;
+        return viterbi_status::ok;
+    }
+
+    viterbi_status push_skip() noexcept {
+        if (frames_ + 1 > storage_.size()) return viterbi_status::capacity_exceeded;
+        storage_[frames_].count = 0;
+        ++gap_;
+        ++frames_;
+        return viterbi_status::ok;
+    }
+
+    /// Best path over all frames pushed (batch).  @param[out] path frames() entries
+    /// (viterbi_skipped for skipped frames).  @return entries written (0 if nothing real was pushed)
+    std::size_t decode(std::span<std::int32_t> path) const noexcept {
+        if (frames_ == 0 || path.size() < frames_ || n_prev_ == 0) return 0;
+        std::size_t a = 0, b = 0;
+        if (single_) {
+            for (std::size_t j = 1; j < n_prev_; ++j)
+                if (single_cost_[j] < single_cost_[b]) b = j;
+        } else {
+            float best = std::numeric_limits<float>::infinity();
+            for (std::size_t i = 0; i < n_prev2_; ++i)
+                for (std::size_t j = 0; j < n_prev_; ++j)
+                    if (cost_[i * MaxCandidates + j] < best) {
+                        best = cost_[i * MaxCandidates + j];
+                        a = i;
+                        b = j;
+                    }
+        }
+        // Walk back.  At real frame f the path holds `cur`; when prev_valid, the previous real
+        // frame holds `prev` and (prev, cur) is the pair state at f.
+        std::size_t cur = b, prev = a;
+        bool prev_valid = !single_;
+        for (std::size_t f = frames_; f-- > 0;) {
+            const frame_record& r = storage_[f];
+            if (r.count == 0) {
+                path[f] = viterbi_skipped;
+                continue;
+            }
+            path[f] = static_cast<std::int32_t>(cur);
+            if (!prev_valid) {
+                for (std::size_t g = f; g-- > 0;) path[g] = viterbi_skipped; // nothing before the first real frame
+                break;
+            }
+            const std::uint16_t h = r.from[prev * MaxCandidates + cur];
+            if (h != none) {
+                cur = prev;
+                prev = h;
+            } else if (r.restarted && r.restart[prev] != none) {
+                cur = prev;
+                prev = r.restart[cur];
+            } else {
+                cur = prev;
+                prev_valid = false;
+            }
+        }
+        return frames_;
+    }
+
+private:
+    std::span<frame_record> storage_;
+    std::size_t frames_ = 0, n_prev_ = 0, n_prev2_ = 0, gap_ = 0;
+    bool single_ = true;
+    bool pair_gap_ = false; ///< the newest pair states span a gap
+    float single_cost_[MaxCandidates] = {};
+    float cost_[pairs] = {};
+    float next_[pairs] = {};
+};
+
+} // namespace silo

@@ -1,0 +1,289 @@
+// silo/track/tracker.hpp - the per-frame tracking path: observe, look up,
+// build candidates, one Viterbi step (paper §2.2-2.3).
+//
+// What: `tracker<MaxCandidates>` owns no memory.  init() carves every buffer
+//   it will ever use from one caller span (tracker_storage_bytes tells how
+//   big), so push() - called once per frame - allocates nothing:
+//     mask -> observe_silhouette (descriptor + chamfer grid)
+//          -> lookup_scan (k hits by rank sum, whole library)
+//          -> candidates: every hit laid onto the observed box, plus its
+//             kinetic jump (Fig. 4), each with zeta (Eq. 3, pixels)
+//          -> Viterbi push with transition lambda * Delta(1) / gap (Eq. 2, 4).
+//   A frame whose mask has no usable silhouette (empty, or shorter than
+//   min_height_px) is pushed as skipped (§2.3) and interpolated afterwards.
+//   The last `window` frames' candidates are kept in a ring, so decode()
+//   (batch: window >= clip length) or commit() (online: window >= delay + 1)
+//   can turn chosen candidate indices back into poses.
+// Input -> output: masks, one per frame -> candidate indices per frame -> poses.
+// Memory: tracker_storage_bytes(...) caller bytes; no allocation after init().
+// Errors: tracker_status per call.
+#pragma once
+
+#include "silo/body/body_dimensions.hpp"
+#include "silo/library/lookup.hpp"
+#include "silo/library/pose_library.hpp"
+#include "silo/track/second_order_viterbi.hpp"
+#include "silo/track/spline_smooth.hpp"
+#include "silo/track/track_candidate.hpp"
+#include "silo/track/viterbi.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <new>
+#include <span>
+
+namespace silo {
+
+struct tracker_options {
+    lookup_options lookup{};    ///< k hits per frame (default 50)
+    bool kinetic_jumps = true;  ///< add each hit's kinetic jump (doubles the candidates)
+    float lambda = 1.0f;        ///< weight of Delta(1) against zeta (both pixels)
+    bool second_order = false;  ///< chain with Delta(2) (pairs of candidates as states, §2.3 Eq. 5; batch only)
+    float lambda2 = 1.0f;       ///< weight of Delta(2) when second_order
+    int min_height_px = 12;     ///< a silhouette shorter than this is a failed segmentation: the frame is skipped
+};
+
+enum class tracker_status : std::uint8_t { ok = 0, skipped, storage_too_small, bad_library, bad_frame, capacity_exceeded };
+
+constexpr const char* to_string(tracker_status s) noexcept {
+    switch (s) {
+    case tracker_status::ok: return "ok";
+    case tracker_status::skipped: return "no usable silhouette: frame skipped";
+    case tracker_status::storage_too_small: return "tracker storage too small";
+    case tracker_status::bad_library: return "library has no views";
+    case tracker_status::bad_frame: return "frame size differs from the size given to init";
+    case tracker_status::capacity_exceeded: return "more frames than the tracker window holds";
+    }
+    return "unknown";
+}
+
+/// What one push() did.
+struct tracker_frame_report {
+    tracker_status status = tracker_status::ok;
+    std::uint32_t hits = 0;       ///< library hits
+    std::uint32_t candidates = 0; ///< candidates given to the chain
+    float best_zeta = 0;          ///< smallest zeta among them (pixels)
+    silhouette_frame frame{};     ///< observed bounding box (pixels)
+};
+
+template <std::size_t MaxCandidates = 128>
+class tracker {
+public:
+    using chain = viterbi<MaxCandidates>;
+    using frame_record = typename chain::frame_record;
+    using chain2 = second_order_viterbi<MaxCandidates>;
+    using frame_record2 = typename chain2::frame_record;
+
+    /// Bytes init() needs for w x h frames, a library of `views` views and a window of `window` frames.
+    static constexpr std::size_t storage_bytes(int w, int h, std::size_t views, std::size_t window,
+                                               const tracker_options& o = {}) noexcept {
+        const std::size_t k = std::min(o.lookup.hits, MaxCandidates);
+        return 64 * 10 + observe_workspace_bytes(w, h) + lookup_workspace_bytes(views) + sizeof(observed_silhouette) +
+               k * sizeof(lookup_hit) + window * (sizeof(frame_record) + MaxCandidates * sizeof(track_candidate)) +
+               (o.second_order ? window * sizeof(frame_record2) + sizeof(chain2) : 0) +
+               3 * MaxCandidates * sizeof(part_motion_state);
+    }
+
+    /// Set up.  @param[in] window  frames of candidates kept (batch: the clip length; online: delay + 1)
+    tracker_status init(const pose_library_view& lib, const body_dimensions& dims, int width, int height,
+                        std::size_t window, std::span<std::byte> storage, const tracker_options& o = {}) noexcept {
+        if (lib.empty() || lib.views().empty()) return tracker_status::bad_library;
+        if (width <= 0 || height <= 0 || window == 0) return tracker_status::bad_frame;
+        if (storage.size() < storage_bytes(width, height, lib.views().size(), window, o)) return tracker_status::storage_too_small;
+        lib_ = lib;
+        dims_ = dims;
+        opt_ = o;
+        weights_ = standard_motion_weights(dims.stature);
+        width_ = width;
+        height_ = height;
+        window_ = window;
+        k_ = std::min(o.lookup.hits, o.kinetic_jumps ? MaxCandidates / 2 : MaxCandidates);
+        std::byte* p = storage.data();
+        std::byte* const end = storage.data() + storage.size();
+        auto take = [&](std::size_t bytes) {
+            p = detail::align_up(p, 64);
+            std::byte* r = p;
+            p += bytes;
+            return r;
+        };
+        observe_ws_ = {take(observe_workspace_bytes(width, height)), observe_workspace_bytes(width, height)};
+        lookup_ws_ = {take(lookup_workspace_bytes(lib.views().size())), lookup_workspace_bytes(lib.views().size())};
+        obs_ = new (take(sizeof(observed_silhouette))) observed_silhouette{};
+        hits_ = {reinterpret_cast<lookup_hit*>(take(k_ * sizeof(lookup_hit))), k_};
+        auto* recs = reinterpret_cast<frame_record*>(take(window * sizeof(frame_record)));
+        for (std::size_t i = 0; i < window; ++i) new (recs + i) frame_record{};
+        cands_ = reinterpret_cast<track_candidate*>(take(window * MaxCandidates * sizeof(track_candidate)));
+        for (auto& st : states_) st = reinterpret_cast<part_motion_state*>(take(MaxCandidates * sizeof(part_motion_state)));
+        chain2_ = nullptr;
+        if (o.second_order) {
+            auto* recs2 = reinterpret_cast<frame_record2*>(take(window * sizeof(frame_record2)));
+            for (std::size_t i = 0; i < window; ++i) new (recs2 + i) frame_record2{};
+            chain2_ = new (take(sizeof(chain2))) chain2(std::span<frame_record2>(recs2, window));
+        }
+        if (p > end) return tracker_status::storage_too_small;
+        chain_ = chain(std::span<frame_record>(recs, window));
+        frames_ = 0;
+        cur_ = 0;
+        have_prev_ = false;
+        return tracker_status::ok;
+    }
+
+    /// Track one frame (nonzero = foreground).  Allocation-free.
+    tracker_frame_report push(mask_view mask) noexcept {
+        tracker_frame_report r;
+        if (mask.width != width_ || mask.height != height_) {
+            r.status = tracker_status::bad_frame;
+            return r;
+        }
+        if (frames_ - chain_.committed_frames() + 1 > window_) {
+            r.status = tracker_status::capacity_exceeded;
+            return r;
+        }
+        const describe_status ds = observe_silhouette(mask, observe_ws_, *obs_);
+        r.frame = obs_->frame;
+        track_candidate* c = cands_ + (frames_ % window_) * MaxCandidates;
+        if (ds != describe_status::ok || obs_->frame.height < opt_.min_height_px) {
+            chain_.push_skip();
+            if (chain2_) chain2_->push_skip();
+            ++frames_;
+            r.status = tracker_status::skipped;
+            return r;
+        }
+        lookup_options lo = opt_.lookup;
+        lo.hits = k_;
+        lo.min_hits = std::min(lo.min_hits, k_);
+        const std::size_t nh = lookup_scan(*obs_, lib_.views(), lookup_ws_, hits_, lo);
+        std::size_t n = 0;
+        float unary[MaxCandidates];
+        part_motion_state* st = states_[cur_ % 3];
+        float best = 1e30f;
+        for (std::size_t i = 0; i < nh; ++i) {
+            track_candidate base = place_view(lib_, hits_[i].view, obs_->frame);
+            base.zeta = silhouette_mismatch_px(*obs_, lib_.views()[hits_[i].view], hits_[i].chamfer);
+            best = std::min(best, base.zeta);
+            for (int j = 0; j < (opt_.kinetic_jumps ? 2 : 1) && n < MaxCandidates; ++j) {
+                track_candidate cj = base;
+                cj.jump = static_cast<std::uint8_t>(j);
+                c[n] = cj;
+                compute_motion_state(dims_, candidate_pose(lib_, cj), st[n], weights_);
+                unary[n] = cj.zeta;
+                ++n;
+            }
+        }
+        if (n == 0) {
+            chain_.push_skip();
+            if (chain2_) chain2_->push_skip();
+            ++frames_;
+            r.status = tracker_status::skipped;
+            return r;
+        }
+        // States of the last two real frames (skipped frames do not advance the ring).
+        const part_motion_state* prev = states_[(cur_ + 2) % 3];
+        const part_motion_state* prev2 = states_[(cur_ + 1) % 3];
+        const float lambda = opt_.lambda, lambda2 = opt_.lambda2;
+        const motion_weights& w = weights_;
+        auto d1 = [&](std::size_t i, std::size_t j, std::size_t gap) {
+            return lambda * motion_difference(prev[i], st[j], w) / static_cast<float>(gap);
+        };
+        const std::span<const float> un(unary, n);
+        if (chain2_) {
+            chain2_->push(un, d1, [&](std::size_t hh, std::size_t i, std::size_t j) {
+                return lambda2 * motion_acceleration(prev2[hh], prev[i], st[j]);
+            });
+            chain_.push_skip(); // keeps the first-order ring's frame count in step (unused in this mode)
+        } else {
+            chain_.push(un, d1);
+        }
+        cur_ = (cur_ + 1) % 3;
+        have_prev_ = true;
+        ++frames_;
+        r.hits = static_cast<std::uint32_t>(nh);
+        r.candidates = static_cast<std::uint32_t>(n);
+        r.best_zeta = best;
+        return r;
+    }
+
+    std::size_t frames() const noexcept { return frames_; }
+
+    /// Batch: the best path over every frame pushed (window >= frames()).
+    /// @param[out] path  frames() entries, viterbi_skipped for skipped frames.  @return entries written
+    std::size_t decode(std::span<std::int32_t> path) const noexcept {
+        if (chain2_) return chain2_->decode(path);
+        return chain_.decode(path);
+    }
+    const chain& viterbi_chain() const noexcept { return chain_; }
+    chain& viterbi_chain() noexcept { return chain_; }
+
+    /// Candidate `state` of frame `f` (f within the last `window` frames).
+    const track_candidate& candidate(std::size_t f, std::int32_t state) const noexcept {
+        return cands_[(f % window_) * MaxCandidates + static_cast<std::size_t>(state)];
+    }
+    /// Its pose.
+    pose_vector pose(std::size_t f, std::int32_t state) const noexcept { return candidate_pose(lib_, candidate(f, state)); }
+
+    const pose_library_view& library() const noexcept { return lib_; }
+    const body_dimensions& dimensions() const noexcept { return dims_; }
+    const observed_silhouette& last_observation() const noexcept { return *obs_; }
+
+private:
+    pose_library_view lib_{};
+    body_dimensions dims_{};
+    tracker_options opt_{};
+    motion_weights weights_{};
+    int width_ = 0, height_ = 0;
+    std::size_t window_ = 0, k_ = 0, frames_ = 0;
+    std::span<std::byte> observe_ws_, lookup_ws_;
+    observed_silhouette* obs_ = nullptr;
+    std::span<lookup_hit> hits_;
+    track_candidate* cands_ = nullptr;
+    part_motion_state* states_[3] = {nullptr, nullptr, nullptr};
+    chain2* chain2_ = nullptr;
+    int cur_ = 0;
+    bool have_prev_ = false;
+    chain chain_{std::span<frame_record>{}};
+};
+
+/// Fill skipped frames (path entry viterbi_skipped, pose rows untouched) by linear
+/// interpolation between the nearest real frames (copies at the ends); the torso yaw is
+/// interpolated the short way round.  @param[in,out] poses  n x 38, row-major
+inline void fill_skipped_poses(std::span<const std::int32_t> path, std::span<double> poses) noexcept {
+    const std::size_t n = path.size(), d = pose_parameter_count;
+    std::size_t prev = n;
+    for (std::size_t f = 0; f < n; ++f) {
+        if (path[f] == viterbi_skipped) continue;
+        const std::size_t from = prev == n ? 0 : prev + 1;
+        for (std::size_t g = from; g < f; ++g)
+            for (std::size_t j = 0; j < d; ++j) {
+                if (prev == n) {
+                    poses[g * d + j] = poses[f * d + j];
+                    continue;
+                }
+                const double t = double(g - prev) / double(f - prev);
+                double a = poses[prev * d + j], b = poses[f * d + j];
+                if (j == std::size_t(index(pose_parameter::torso_yaw))) b = nearest_turn(b, a);
+                poses[g * d + j] = a + t * (b - a);
+            }
+        prev = f;
+    }
+    if (prev == n) return;
+    for (std::size_t g = prev + 1; g < n; ++g)
+        for (std::size_t j = 0; j < d; ++j) poses[g * d + j] = poses[prev * d + j];
+}
+
+/// Smooth a decoded pose sequence (§2.4): yaw unwrapped, then overlapping quadratic splines over
+/// every parameter, then yaw wrapped back.  @param[in,out] poses n x 38; coeffs: spline_coefficient_count(n, 38)
+inline spline_status smooth_poses(std::span<double> poses, std::size_t n, std::span<double> coeffs, std::span<double> out,
+                                  const spline_options& o = {}) noexcept {
+    const std::size_t d = pose_parameter_count;
+    const std::size_t yaw = std::size_t(index(pose_parameter::torso_yaw));
+    unwrap_angles(poses, n, d, yaw);
+    const spline_status s = smooth_spline(poses, n, d, coeffs, out, o);
+    for (std::size_t f = 0; f < n; ++f) {
+        poses[f * d + yaw] = wrap_angle(poses[f * d + yaw]);
+        if (s == spline_status::ok) out[f * d + yaw] = wrap_angle(out[f * d + yaw]);
+    }
+    return s;
+}
+
+} // namespace silo

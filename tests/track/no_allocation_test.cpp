@@ -1,0 +1,129 @@
+// The per-frame tracking path (observe, lookup, candidates, Viterbi step) and the smoothing of a
+// decoded clip make no heap allocation once the tracker is set up.
+//
+// How: this file replaces the global operator new/delete with versions that count calls while
+// `counting` is set (every other test is unaffected: counting is off), and turns on Eigen's
+// runtime malloc check (EIGEN_RUNTIME_NO_MALLOC) around the same calls.  Caveat: Eigen's check
+// lives in inline functions, so it applies where the linker keeps this file's copies; the tracker
+// uses fixed-size Eigen types only, which never allocate, and the operator new count covers the
+// standard library.
+#define EIGEN_RUNTIME_NO_MALLOC
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 pairs the replaced operator new (malloc) with std::free at inlined call sites and warns
+// falsely; the pairing is right by construction.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+#include "support.hpp"
+
+#include "silo/body/body_model.hpp"
+#include "silo/body/body_shapes.hpp"
+#include "silo/body/ortho_camera.hpp"
+#include "silo/body/render_silhouette.hpp"
+#include "silo/io/library_builder.hpp"
+#include "silo/track/tracker.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <vector>
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+} // namespace
+
+void* operator new(std::size_t n) {
+    if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+    if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+TEST_CASE("no allocation: 300 frames through the per-frame tracking path, then smoothing, allocate nothing") {
+    // A small real library (09_06) and masks rendered from it beforehand (rendering is test set-up).
+    silo::io::library_build_options lo;
+    lo.azimuth_count = 12;
+    lo.render_height_px = 96;
+    lo.threads = 2;
+    silo::io::built_library built;
+    std::string err;
+    REQUIRE(silo::io::build_library({(silo::test::source_dir() / "data/mocap/asf-amc/09/09_06.amc").string()}, lo, built, err));
+    const auto bytes = silo::io::serialize_library(built, lo);
+    silo::silo_file_view file;
+    silo::pose_library_view lib;
+    REQUIRE_FALSE(silo::silo_file_view::open(bytes.data(), bytes.size(), file));
+    REQUIRE_FALSE(silo::pose_library_view::open(file, lib));
+
+    const int w = 320, h = 240;
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    std::vector<std::vector<std::uint8_t>> masks;
+    for (std::size_t p = 0; p < lib.poses().size() && masks.size() < 60; ++p) {
+        silo::track_candidate c;
+        c.view = std::uint32_t(p * lib.views_per_pose() + 3);
+        c.scale = 80.f;
+        c.tx = 160.f;
+        c.ty = 120.f;
+        const silo::pose_vector q = silo::candidate_pose(lib, c);
+        silo::body_pose_frames fk;
+        silo::forward_kinematics(dims, q, fk);
+        std::array<silo::part_shape, silo::body_part_count> shapes;
+        silo::body_part_shapes(dims, fk, shapes);
+        std::vector<std::uint8_t> m(std::size_t(w) * h, 0);
+        silo::render_silhouette(shapes, silo::ortho_camera{0, 0, 80.0, 160, 120}, {m.data(), w, h});
+        masks.push_back(std::move(m));
+    }
+    masks.push_back(std::vector<std::uint8_t>(std::size_t(w) * h, 0));   // nobody: a skipped frame
+    masks.push_back(std::vector<std::uint8_t>(std::size_t(w) * h, 255)); // all foreground
+
+    const std::size_t frames = 300;
+    for (const bool second_order : {false, true}) {
+        CAPTURE(second_order);
+        using tracker_t = silo::tracker<64>;
+        silo::tracker_options o;
+        o.lookup.hits = o.lookup.min_hits = 30;
+        o.second_order = second_order;
+        std::vector<std::byte> storage(tracker_t::storage_bytes(w, h, lib.views().size(), frames, o));
+        auto trk = std::make_unique<tracker_t>();
+        REQUIRE(trk->init(lib, dims, w, h, frames, storage, o) == silo::tracker_status::ok);
+        std::vector<std::int32_t> path(frames);
+        std::vector<double> raw(frames * silo::pose_parameter_count), out(raw.size()),
+            coeffs(silo::spline_coefficient_count(frames, silo::pose_parameter_count));
+
+        allocations = 0;
+        Eigen::internal::set_is_malloc_allowed(false);
+        counting = true;
+        std::size_t skipped = 0;
+        for (std::size_t f = 0; f < frames; ++f) {
+            const auto& m = masks[f % masks.size()];
+            skipped += trk->push({m.data(), w, h}).status == silo::tracker_status::skipped;
+        }
+        const std::size_t decoded = trk->decode(path);
+        for (std::size_t f = 0; f < frames; ++f)
+            if (path[f] != silo::viterbi_skipped) {
+                const silo::pose_vector q = trk->pose(f, path[f]);
+                for (std::size_t j = 0; j < silo::pose_parameter_count; ++j) raw[f * silo::pose_parameter_count + j] = q[int(j)];
+            }
+        silo::fill_skipped_poses(path, raw);
+        const auto ss = silo::smooth_poses(raw, frames, coeffs, out);
+        counting = false;
+        Eigen::internal::set_is_malloc_allowed(true);
+
+        CHECK(allocations.load() == 0);
+        CHECK(decoded == frames);
+        CHECK(ss == silo::spline_status::ok);
+        CHECK(skipped >= frames / masks.size()); // the empty frames were skipped
+        MESSAGE("tracker working memory, 320x240, window " << frames << " frames, " << lib.views().size()
+                << " views, second order " << second_order << ": " << storage.size() << " bytes ("
+                << tracker_t::storage_bytes(w, h, 0, 16, o) << " for a 16-frame online window, excluding the 4 bytes "
+                << "per library view of the lookup workspace)");
+    }
+}
