@@ -80,6 +80,44 @@ std::string pnm_truncation(std::span<const std::uint8_t> head, std::size_t total
     return "binary PNM is truncated: " + std::to_string(have) + " of " + std::to_string(need) + " bytes of pixel data";
 }
 
+// JPEG: stb_image 2.27 builds a Huffman table from a DHT segment's 16 code counts without
+// checking that they sum to at most 256, and then writes that many symbols into its
+// 256-entry arrays (a heap overflow; upstream 2.28 checks).  Walk the marker segments as
+// stb reads them (DHT tables while the segment length is positive) and refuse such a
+// table first.  Empty string when fine or not a JPEG.
+std::string jpeg_defect(std::span<const std::uint8_t> b) {
+    if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return {};
+    std::size_t p = 2;
+    while (p + 1 < b.size()) {
+        if (b[p] != 0xFF || b[p + 1] == 0xFF) { // entropy-coded data, or a fill byte
+            ++p;
+            continue;
+        }
+        const std::uint8_t m = b[p + 1];
+        if (m == 0x00 || m == 0x01 || m == 0xD8 || (m >= 0xD0 && m <= 0xD7)) { // stuffing, TEM, SOI, RSTn
+            p += 2;
+            continue;
+        }
+        if (m == 0xD9 || p + 4 > b.size()) return {}; // EOI, or cut: stb reports that
+        const std::size_t len = (std::size_t(b[p + 2]) << 8) | b[p + 3];
+        if (m == 0xC4) {
+            long left = long(len) - 2;
+            std::size_t q = p + 4;
+            while (left > 0 && q + 17 <= b.size()) {
+                std::size_t n = 0;
+                for (std::size_t i = 1; i <= 16; ++i) n += b[q + i];
+                if (n > 256)
+                    return "corrupt JPEG: the Huffman table at byte " + std::to_string(q) + " declares " +
+                           std::to_string(n) + " codes (at most 256)";
+                q += 17 + n;
+                left -= long(17 + n);
+            }
+        }
+        p += 2 + len;
+    }
+    return {};
+}
+
 std::string size_message(int w, int h, std::size_t max_pixels) {
     return "image is " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the limit of " +
            std::to_string(max_pixels) + " pixels";
@@ -92,32 +130,22 @@ parse_result read_image(const std::string& path, image8& out, const image_read_o
         return fail(path, parse_status::invalid_value, "channels must be 1, 3 or 4");
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return fail(path, parse_status::io_error, std::string("cannot open file: ") + std::strerror(errno));
-    int w = 0, h = 0, comp = 0;
-    if (!stbi_info_from_file(f, &w, &h, &comp)) {
-        std::fclose(f);
-        const char* why = stbi_failure_reason();
-        return fail(path, parse_status::invalid_value,
-                    std::string("not a readable PNG/JPEG/BMP/PNM/TGA image: ") + (why ? why : "unknown format"));
-    }
-    if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(options.max_pixels)) {
-        std::fclose(f);
-        return fail(path, parse_status::limit_exceeded, size_message(w, h, options.max_pixels));
-    }
-    {
-        std::uint8_t head[1024];
-        const std::size_t n = std::fread(head, 1, sizeof head, f);
-        long total = -1;
-        if (std::fseek(f, 0, SEEK_END) == 0) total = std::ftell(f);
-        std::fseek(f, 0, SEEK_SET);
-        const std::string cut = total < 0 ? std::string() : pnm_truncation({head, n}, static_cast<std::size_t>(total));
-        if (!cut.empty()) {
+    // The whole file, so that decode_image's checks of the bytes (PNM length, JPEG tables)
+    // apply to files too.
+    std::vector<std::uint8_t> bytes;
+    std::uint8_t buf[1 << 16];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) {
+        bytes.insert(bytes.end(), buf, buf + n);
+        if (bytes.size() > static_cast<std::size_t>(0x7fffffff)) {
             std::fclose(f);
-            return fail(path, parse_status::unexpected_end, cut);
+            return fail(path, parse_status::limit_exceeded, "image file over 2 GB");
         }
     }
-    stbi_uc* data = stbi_load_from_file(f, &w, &h, &comp, options.channels);
+    const bool read_error = std::ferror(f) != 0;
     std::fclose(f);
-    return finish(path, data, w, h, options.channels, out);
+    if (read_error) return fail(path, parse_status::io_error, std::string("read error: ") + std::strerror(errno));
+    return decode_image(bytes, path, out, options);
 }
 
 parse_result decode_image(std::span<const std::uint8_t> bytes, std::string_view source, image8& out,
@@ -127,6 +155,7 @@ parse_result decode_image(std::span<const std::uint8_t> bytes, std::string_view 
     if (bytes.size() > static_cast<std::size_t>(0x7fffffff))
         return fail(source, parse_status::limit_exceeded, "image data over 2 GB");
     const int len = static_cast<int>(bytes.size());
+    if (const std::string bad = jpeg_defect(bytes); !bad.empty()) return fail(source, parse_status::invalid_value, bad);
     int w = 0, h = 0, comp = 0;
     if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &comp)) {
         const char* why = stbi_failure_reason();
