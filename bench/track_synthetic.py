@@ -51,6 +51,42 @@ TRACKERS = {
 }
 
 
+def bar_svg(title, names, series, colors, path):
+    """Grouped bars: series = [(label, [value per name])]; a plain SVG, no dependencies."""
+    w, h, left, bottom, top = 960, 360, 50, 70, 40
+    vmax = max(max(v) for _, v in series) or 1.0
+    step = 10 ** int(len(str(int(vmax))) - 1) if vmax >= 1 else 0.5
+    while vmax / step > 8:
+        step *= 2
+    ymax = step * (int(vmax / step) + 1)
+    gw = (w - left - 20) / len(names)
+    bw = gw * 0.8 / len(series)
+    out = ['<svg xmlns="http://www.w3.org/2000/svg" width="%d" height="%d" font-family="sans-serif" font-size="11">' % (w, h),
+           '<rect width="100%" height="100%" fill="white"/>',
+           '<text x="%d" y="20" font-size="14">%s</text>' % (left, title)]
+    y0 = h - bottom
+    scale = (y0 - top) / ymax
+    t = 0.0
+    while t <= ymax + 1e-9:
+        y = y0 - t * scale
+        out.append('<line x1="%d" x2="%d" y1="%.1f" y2="%.1f" stroke="#ddd"/>' % (left, w - 20, y, y))
+        out.append('<text x="%d" y="%.1f" text-anchor="end">%g</text>' % (left - 4, y + 4, t))
+        t += step
+    for i, n in enumerate(names):
+        x = left + i * gw + gw * 0.1
+        for k, (_, vals) in enumerate(series):
+            out.append('<rect x="%.1f" y="%.1f" width="%.1f" height="%.1f" fill="%s"/>' % (
+                x + k * bw, y0 - vals[i] * scale, bw, vals[i] * scale, colors[k]))
+        out.append('<text transform="translate(%.1f,%d) rotate(-45)" text-anchor="end">%s</text>' % (x + gw * 0.4, y0 + 12, n))
+    for k, (label, _) in enumerate(series):
+        out.append('<rect x="%d" y="%d" width="10" height="10" fill="%s"/><text x="%d" y="%d">%s</text>' % (
+            w - 260, 30 + 14 * k, colors[k], w - 245, 39 + 14 * k, label))
+    out.append('<text x="14" y="%d" transform="rotate(-90 14 %d)">RMS error (pixels)</text>' % (h // 2, h // 2))
+    out.append("</svg>")
+    with open(path, "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
 def run(cmd):
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if r.returncode != 0:
@@ -138,6 +174,15 @@ def main():
         for pt in results[(trial, "normal", "chain")]["points"]:
             lines.append("| %s | %.2f | %.2f | %.2f |" % (pt["name"], pt["horizontal"], pt["vertical"], pt["line_of_sight"]))
         lines.append("")
+    if args.write:
+        for trial, path in TRIALS:
+            tag = os.path.basename(path).split(".")[0]
+            pts = results[(trial, "normal", "chain")]["points"]
+            svg = os.path.join(os.path.dirname(os.path.abspath(args.write)), "tracking-synthetic-%s.svg" % tag)
+            bar_svg("%s, normal condition, chain: RMS per point (cf. the paper's Fig. 7)" % trial, [p["name"] for p in pts],
+                    [(axis.replace("_", " "), [p[axis] for p in pts]) for axis in ("horizontal", "vertical", "line_of_sight")],
+                    ["#1f77b4", "#ff7f0e", "#2ca02c"], svg)
+            lines.append("![%s per point](%s)\n" % (trial, os.path.basename(svg)))
     text = "\n".join(lines) + "\n"
     if args.write:
         with open(args.write, "w") as f:

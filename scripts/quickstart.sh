@@ -14,7 +14,7 @@ bash scripts/install-deps.sh
 
 echo "== building (CMake, Release, build/)"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build --target silo-mocap silo-pack silo-render -- -j"$(nproc)" >/dev/null
+cmake --build build --target silo-mocap silo-pack silo-render silo-track silo-eval -- -j"$(nproc)" >/dev/null
 tools=build/tools
 mkdir -p "$out"
 
@@ -31,10 +31,15 @@ echo "== building the default silhouette library from data/mocap (walk, run, dan
 "$tools/silo-pack" --inspect "$out/default.silo" > "$out/default-inspect.json"
 
 echo "== rendering the held-out walk 16_15 as the synthetic side-view input (100 frames)"
-"$tools/silo-render" data/eval/mocap/asf-amc/16/16_15.amc -o "$out/walk-16_15" --frames 100 --in-place
-"$tools/silo-render" data/eval/mocap/asf-amc/16/16_15.amc -o "$out/walk-16_15" --sheet 36 --start 200 --azimuth 0 \
+"$tools/silo-render" data/eval/mocap/asf-amc/16/16_15.amc -o "$out/walk-16_15" --frames 100 --size 480x240
+"$tools/silo-render" data/eval/mocap/asf-amc/16/16_15.amc -o "$out/views-16_15" --sheet 36 --start 200 --azimuth 0 \
   --size 110x120 --figure-height 96 --quiet
 
+echo "== tracking it: lookup, second-order Viterbi chain, splines; glTF, BVH, overlays"
+"$tools/silo-track" "$out/walk-16_15" -l "$out/default.silo" -o "$out/walk-16_15-track" \
+  --second-order --hits 40 --lambda 0.5 --lambda2 0.5
+echo "== scoring the track against the truth (RMS per axis, pixels; the paper's Fig. 8 metric)"
+"$tools/silo-eval" "$out/walk-16_15-track/points20.json" "$out/walk-16_15/truth.json" | tail -n 2
 echo
 echo "Done. Outputs in $out/:"
 echo "  02_01-positions.json      world joint positions of every frame (silo-mocap positions)"
@@ -42,4 +47,7 @@ echo "  02_01-pose.csv            the walk as body-model parameters (silo-mocap 
 echo "  default.silo              the default library; its figures: default-inspect.json"
 echo "  walk-16_15/mask_*.png     synthetic silhouettes of a walk kept out of the library,"
 echo "  walk-16_15/truth.json     with the true parameters and the 20 points per frame"
-echo "  walk-16_15/views.png      one pose from 36 directions: open it to see the renderer"
+echo "  views-16_15/views.png     one pose from 36 directions: open it to see the renderer"
+echo "  walk-16_15-track/         the tracked walk: track.glb (open it in Blender, File > Import >"
+echo "                            glTF 2.0, or drop it on any browser glTF viewer), track.bvh,"
+echo "                            poses.csv, points20.json, report.json, overlays.png, energy.svg"

@@ -6,8 +6,11 @@
 //
 // OUTDIR gets poses.csv (frame + the 38 parameters, camera-relative),
 // points20.json (the 20 points of interest per frame in the input's pixels,
-// the layout of silo-render's truth.json) and report.json (per-frame energy
-// terms, candidates, timings per stage, frames per second).  Every file is
+// the layout of silo-render's truth.json), report.json (per-frame energy
+// terms, silhouette agreement (IoU), candidates, timings per stage, frames per
+// second), track.glb (animated, skinned figure) and track.bvh, overlays/ (the
+// fitted silhouette and skeleton over every input frame), overlays.png (a
+// contact sheet) and energy.svg (per-frame energy).  Every file is
 // written to a temporary name and renamed, so a failed run leaves nothing
 // half-written.
 #include "common/cli.hpp"
@@ -17,7 +20,10 @@
 #include "silo/body/points_of_interest.hpp"
 #include "silo/body/pose_parameters.hpp"
 #include "silo/io/image_io.hpp"
+#include "silo/io/overlay.hpp"
 #include "silo/io/points_json.hpp"
+#include "silo/io/svg_plot.hpp"
+#include "silo/io/track_export.hpp"
 #include "silo/io/silo_file_writer.hpp"
 #include "silo/library/pose_library.hpp"
 #include "silo/track/tracker.hpp"
@@ -58,6 +64,9 @@ void print_help() {
         "  --block N           spline block length in frames (default 11)\n"
         "  --overlap N         spline block overlap in frames (default 5)\n"
         "  --frames N          track only the first N frames\n"
+        "  --fps F             frame rate of the input, for the glTF and BVH timing (default 30)\n"
+        "  --gltf              also write track.gltf + track.bin (text glTF) beside track.glb\n"
+        "  --no-overlays       do not write overlays/ and overlays.png (faster on long clips)\n"
         "  --oracle TRUTH      research: instead of the chain, pick in every frame the candidate closest to\n"
         "                      the truth (points20 layout, e.g. silo-render's truth.json): the retrieval's upper bound\n"
         "  --quiet             no progress bar or summary\n\n"
@@ -84,6 +93,8 @@ int main(int argc, char** argv) {
     bool quiet = false, smooth = true;
     long max_frames = -1;
     std::string oracle_path;
+    double fps = 30;
+    bool gltf_text = false, overlays = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -131,6 +142,12 @@ int main(int argc, char** argv) {
         } else if (a == "--frames") {
             if (!num(x, 1, 1e8) || x != std::floor(x)) return silo::cli::usage_error(tool, "--frames needs N >= 1");
             max_frames = long(x);
+        } else if (a == "--fps") {
+            if (!num(fps, 0.1, 10000)) return silo::cli::usage_error(tool, "--fps needs frames per second (0.1..10000)");
+        } else if (a == "--gltf") {
+            gltf_text = true;
+        } else if (a == "--no-overlays") {
+            overlays = false;
         } else if (a == "--oracle") {
             const char* v = need();
             if (!v) return silo::cli::usage_error(tool, "--oracle needs TRUTH.json");
@@ -271,11 +288,81 @@ int main(int argc, char** argv) {
         smoothed = raw;
     }
     const double t_smooth = seconds_since(t0);
+    std::vector<silo::pose_vector> final_poses(n);
+    for (std::size_t f = 0; f < n; ++f)
+        for (std::size_t j = 0; j < d; ++j) final_poses[f][int(j)] = smoothed[f * d + j];
 
-    // Outputs.
+    // Agreement of the fitted silhouette with the observed one (IoU), and the overlays.
     t0 = clock_type::now();
     std::filesystem::create_directories(out_dir, ec);
     if (ec) return silo::cli::fail(tool, "cannot create " + out_dir + ": " + ec.message());
+    const auto out = std::filesystem::path(out_dir);
+    std::vector<double> iou(n, 0.0);
+    std::vector<silo::io::image8> sheet;
+    const std::size_t sheet_count = std::min<std::size_t>(n, 16);
+    if (overlays) std::filesystem::create_directories(out / "overlays", ec);
+    if (ec) return silo::cli::fail(tool, "cannot create " + (out / "overlays").string() + ": " + ec.message());
+    std::vector<std::uint8_t> fitted;
+    silo::cli::progress bar2("overlays", n, quiet || !overlays);
+    for (std::size_t f = 0; f < n; ++f) {
+        if (const auto r = silo::io::read_image(names[f].string(), img, ro); !r) return silo::cli::fail(tool, r.description());
+        silo::io::pose_silhouette_mask(dims, final_poses[f], width, height, fitted);
+        std::size_t inter = 0, uni = 0;
+        for (std::size_t i = 0; i < fitted.size(); ++i) {
+            const bool a = img.pixels[i] > 127, b = fitted[i] != 0;
+            inter += a && b;
+            uni += a || b;
+        }
+        iou[f] = uni ? double(inter) / double(uni) : 0.0;
+        if (!overlays) continue;
+        silo::io::image8 ov;
+        if (!silo::io::render_pose_overlay(img, dims, final_poses[f], ov, err)) return silo::cli::fail(tool, err);
+        char name[64];
+        std::snprintf(name, sizeof name, "overlay_%05zu.png", f);
+        if (!silo::io::write_png_file((out / "overlays" / name).string(), ov, err)) return silo::cli::fail(tool, err);
+        if (sheet_count && (f * sheet_count) / n != ((f + 1) * sheet_count) / n) sheet.push_back(std::move(ov));
+        bar2.update(f + 1);
+    }
+    bar2.finish();
+    if (overlays && !sheet.empty()) {
+        silo::io::image8 contact;
+        if (!silo::io::make_contact_sheet(sheet, contact, err) ||
+            !silo::io::write_png_file((out / "overlays.png").string(), contact, err))
+            return silo::cli::fail(tool, err);
+    }
+    const double t_overlay = seconds_since(t0);
+
+    // Exports: glTF (binary, and text on request) and BVH of the body model.
+    t0 = clock_type::now();
+    silo::io::track_motion motion;
+    motion.dimensions = dims;
+    motion.poses = final_poses;
+    motion.fps = fps;
+    silo::io::track_gltf_options go;
+    if (!silo::io::write_track_gltf(motion, (out / "track.glb").string(), go, err)) return silo::cli::fail(tool, err);
+    if (gltf_text) {
+        go.container = silo::io::gltf_container::gltf_with_bin;
+        if (!silo::io::write_track_gltf(motion, (out / "track.gltf").string(), go, err)) return silo::cli::fail(tool, err);
+    }
+    if (!silo::io::write_track_bvh(motion, (out / "track.bvh").string(), {}, err)) return silo::cli::fail(tool, err);
+    {
+        std::vector<silo::io::plot_series> series(3);
+        series[0].name = "zeta (silhouette mismatch, px)";
+        series[1].name = "lambda x Delta (motion, px)";
+        series[2].name = "1 - IoU (x 10)";
+        for (std::size_t f = 0; f < n; ++f) {
+            const bool real = path[f] != silo::viterbi_skipped;
+            series[0].values.push_back(real ? log[f].zeta : std::nan(""));
+            series[1].values.push_back(real ? topt.lambda * log[f].motion : std::nan(""));
+            series[2].values.push_back(10.0 * (1.0 - iou[f]));
+        }
+        silo::io::plot_options po;
+        po.title = "per-frame energy: " + std::filesystem::path(input).filename().string();
+        if (!silo::io::write_plot_svg((out / "energy.svg").string(), series, err, po)) return silo::cli::fail(tool, err);
+    }
+    const double t_export = seconds_since(t0);
+
+    // Outputs.
     std::string csv = "frame";
     for (const auto name : silo::pose_parameter_names) {
         csv += ',';
@@ -346,6 +433,10 @@ int main(int argc, char** argv) {
     silo::cli::append_double(rep, t_chain, 6);
     rep += ", \"smooth\": ";
     silo::cli::append_double(rep, t_smooth, 6);
+    rep += ", \"overlays_and_iou\": ";
+    silo::cli::append_double(rep, t_overlay, 6);
+    rep += ", \"export\": ";
+    silo::cli::append_double(rep, t_export, 6);
     const double core = t_total_track + t_chain + t_smooth;
     rep += "}, \"tracking_fps\": ";
     silo::cli::append_double(rep, core > 0 ? double(n) / core : 0.0, 6);
@@ -361,7 +452,11 @@ int main(int argc, char** argv) {
     silo::cli::append_double(rep, sum_motion, 8);
     rep += ", \"total\": ";
     silo::cli::append_double(rep, sum_zeta + topt.lambda * sum_motion, 8);
-    rep += "},\n \"per_frame\": [\n";
+    double mean_iou = 0;
+    for (double v : iou) mean_iou += v / double(n);
+    rep += "}, \"mean_iou\": ";
+    silo::cli::append_double(rep, mean_iou, 6);
+    rep += ",\n \"per_frame\": [\n";
     for (std::size_t f = 0; f < n; ++f) {
         const auto& l = log[f];
         rep += f ? ",\n  {\"index\": " : "  {\"index\": ";
@@ -373,6 +468,8 @@ int main(int argc, char** argv) {
         silo::cli::append_double(rep, l.report.best_zeta, 6);
         rep += ", \"motion\": ";
         silo::cli::append_double(rep, l.motion, 6);
+        rep += ", \"iou\": ";
+        silo::cli::append_double(rep, iou[f], 6);
         rep += ", \"box\": [";
         silo::cli::append_double(rep, l.report.frame.centre_x, 6);
         rep += ", ";
@@ -384,13 +481,16 @@ int main(int argc, char** argv) {
         rep += "}";
     }
     rep += "\n ]}\n";
-    const auto out = std::filesystem::path(out_dir);
     if (!silo::cli::write_file_atomic((out / "poses.csv").string(), csv, err) ||
         !silo::cli::write_file_atomic((out / "points20.json").string(), pts, err) ||
         !silo::cli::write_file_atomic((out / "report.json").string(), rep, err))
         return silo::cli::fail(tool, err);
     if (!quiet)
-        std::fprintf(stderr, "%s: %zu frames (%zu skipped) at %.1f frames/s (tracking only), %.2f s in all; wrote %s\n", tool, n,
-                     skipped, core > 0 ? double(n) / core : 0.0, seconds_since(t_start), out_dir.c_str());
+        std::fprintf(stderr,
+                     "%s: %zu frames (%zu skipped) at %.1f frames/s (tracking only), %.2f s in all, mean IoU %.3f\n"
+                     "%s: wrote %s/ poses.csv points20.json report.json track.glb track.bvh energy.svg%s\n"
+                     "%s: view track.glb in any glTF viewer (e.g. Blender: File > Import > glTF 2.0)\n",
+                     tool, n, skipped, core > 0 ? double(n) / core : 0.0, seconds_since(t_start), mean_iou, tool,
+                     out_dir.c_str(), overlays ? " overlays.png overlays/" : "", tool);
     return 0;
 }
