@@ -118,6 +118,30 @@ std::string jpeg_defect(std::span<const std::uint8_t> b) {
     return {};
 }
 
+// Grey/RGB to `to` channels, as stb_image converts (its luma weights 77, 150, 29).
+void convert_channels(image8& img, int to) {
+    const int from = img.channels;
+    if (from == to) return;
+    const std::size_t n = static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height);
+    std::vector<std::uint8_t> out(n * static_cast<std::size_t>(to));
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint8_t* s = img.pixels.data() + i * static_cast<std::size_t>(from);
+        std::uint8_t* d = out.data() + i * static_cast<std::size_t>(to);
+        const std::uint8_t r = s[0], g = from >= 3 ? s[1] : s[0], b = from >= 3 ? s[2] : s[0];
+        const std::uint8_t a = from == 4 ? s[3] : from == 2 ? s[1] : 255;
+        if (to == 1) {
+            d[0] = from >= 3 ? static_cast<std::uint8_t>((r * 77 + g * 150 + 29 * b) >> 8) : r;
+        } else {
+            d[0] = r;
+            d[1] = g;
+            d[2] = b;
+            if (to == 4) d[3] = a;
+        }
+    }
+    img.pixels = std::move(out);
+    img.channels = to;
+}
+
 std::string size_message(int w, int h, std::size_t max_pixels) {
     return "image is " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the limit of " +
            std::to_string(max_pixels) + " pixels";
@@ -166,6 +190,15 @@ parse_result decode_image(std::span<const std::uint8_t> bytes, std::string_view 
         return fail(source, parse_status::limit_exceeded, size_message(w, h, options.max_pixels));
     if (const std::string cut = pnm_truncation(bytes, bytes.size()); !cut.empty())
         return fail(source, parse_status::unexpected_end, cut);
+    if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6') && comp != options.channels &&
+        stbi_is_16_bit_from_memory(bytes.data(), len)) {
+        // stb_image 2.27 changes the channels of a 16-bit PNM with its 8-bit converter and
+        // then reads past that buffer (found by fuzz_image): decode as stored, convert here.
+        stbi_uc* stored = stbi_load_from_memory(bytes.data(), len, &w, &h, &comp, 0);
+        parse_result r = finish(source, stored, w, h, comp, out);
+        if (r) convert_channels(out, options.channels);
+        return r;
+    }
     stbi_uc* data = stbi_load_from_memory(bytes.data(), len, &w, &h, &comp, options.channels);
     return finish(source, data, w, h, options.channels, out);
 }
