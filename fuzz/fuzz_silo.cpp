@@ -3,7 +3,9 @@
 // What: the input is copied into a 64-byte aligned buffer of exactly its size
 //   (as an mmap'd file would be, and so that ASan sees any read past the end)
 //   and validated with silo_file_view::open.  A rejected input must come with
-//   a message and a byte offset inside the input.  An accepted one:
+//   a message and a byte offset inside the input; one that fails a checksum is
+//   tried again with its CRCs recomputed (else the fuzzer could hardly get past
+//   them).  An accepted one:
 //   * every section lies inside the input and count x stride fits its size;
 //   * written back with silo::io::silo_file_builder (same tags, bytes, counts,
 //     strides, alignment and minor version), it validates again, holds the
@@ -127,22 +129,64 @@ void scan_library(const silo::pose_library_view& lib, const std::uint8_t* data, 
     }
 }
 
+// A mutated file almost always fails a CRC first; recomputing the CRCs (sections, table,
+// header, in that order, wherever they lie inside the input) lets the mutation reach the
+// later checks, the library and the scan.  False when the layout is too broken to try.
+bool fix_crcs(unsigned char* p, std::size_t size) {
+    namespace L = silo::silo_file_layout;
+    using silo::detail::load_u32;
+    using silo::detail::load_u64;
+    if (size < L::header_bytes) return false;
+    const std::uint64_t table = load_u64(p + L::off_table_offset);
+    const std::uint64_t n = load_u32(p + L::off_section_count);
+    if (n > L::max_sections || table > size || n * L::section_entry_bytes > size - table) return false;
+    auto store = [](unsigned char* q, std::uint32_t v) {
+        for (int i = 0; i < 4; ++i) q[i] = static_cast<unsigned char>(v >> (8 * i));
+    };
+    for (std::uint64_t i = 0; i < n; ++i) {
+        unsigned char* e = p + table + i * L::section_entry_bytes;
+        const std::uint64_t off = load_u64(e + L::entry_offset), sz = load_u64(e + L::entry_size);
+        if (off <= size && sz <= size - off) store(e + L::entry_crc, silo::crc32(p + off, static_cast<std::size_t>(sz)));
+    }
+    store(p + L::off_table_crc, silo::crc32(p + table, static_cast<std::size_t>(n * L::section_entry_bytes)));
+    store(p + L::off_header_crc, silo::crc32(p, L::off_header_crc));
+    return true;
+}
+
+bool is_checksum_failure(silo::silo_file_status s) {
+    return s == silo::silo_file_status::header_corrupt || s == silo::silo_file_status::table_corrupt ||
+           s == silo::silo_file_status::section_corrupt;
+}
+
+void run_one(const unsigned char* bytes, std::size_t size, const std::uint8_t* data, bool crcs_fixed);
+
 } // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const aligned_copy in(data, size);
+    run_one(in.bytes, size, data, false);
+    return 0;
+}
+
+namespace {
+
+void run_one(const unsigned char* bytes, std::size_t size, const std::uint8_t* data, bool crcs_fixed) {
     silo::silo_file_view file;
-    const silo::silo_file_error e = silo::silo_file_view::open(in.bytes, in.size, file);
+    const silo::silo_file_error e = silo::silo_file_view::open(bytes, size, file);
     if (e) {
         if (!file.empty()) fail("rejected file left a view");
         if (!e.message || !*e.message) fail("rejection without a message");
         if (e.offset > size) fail("rejection offset past the end of the input", e.offset);
-        return 0;
+        if (!crcs_fixed && is_checksum_failure(e.status)) {
+            const aligned_copy fixed(bytes, size);
+            if (fix_crcs(fixed.bytes, size)) run_one(fixed.bytes, size, data, true);
+        }
+        return;
     }
     check_sections(file, size);
 
     // Write back and validate again; writing the re-read file must give the same bytes.
-    const std::uint32_t alignment = silo::detail::load_u32(in.bytes + silo::silo_file_layout::off_alignment);
+    const std::uint32_t alignment = silo::detail::load_u32(bytes + silo::silo_file_layout::off_alignment);
     const std::vector<unsigned char> written = write_back(file, alignment);
     const aligned_copy again(written.data(), written.size());
     silo::silo_file_view file2;
@@ -159,10 +203,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!lib.empty()) fail("rejected library left a view");
         silo::pose_library_view lib2;
         if (!silo::pose_library_view::open(file2, lib2)) fail("written library accepted, original rejected");
-        return 0;
+        return;
     }
     silo::pose_library_view lib2;
     if (silo::pose_library_view::open(file2, lib2)) fail("original library accepted, written one rejected");
     scan_library(lib, data, size);
-    return 0;
 }
+
+} // namespace
