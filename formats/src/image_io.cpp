@@ -86,8 +86,10 @@ std::string pnm_truncation(std::span<const std::uint8_t> head, std::size_t total
 // stb reads them (DHT tables while the segment length is positive) and refuse such a
 // table first.  Empty string when fine or not a JPEG.
 std::string jpeg_defect(std::span<const std::uint8_t> b) {
-    if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return {};
-    std::size_t p = 2;
+    std::size_t p = 0; // stb takes any number of 0xFF fill bytes before each marker, SOI too
+    while (p < b.size() && b[p] == 0xFF) ++p;
+    if (p == 0 || p >= b.size() || b[p] != 0xD8) return {};
+    ++p;
     while (p + 1 < b.size()) {
         if (b[p] != 0xFF || b[p + 1] == 0xFF) { // entropy-coded data, or a fill byte
             ++p;
