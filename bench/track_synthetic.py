@@ -51,6 +51,28 @@ TRACKERS = {
 }
 
 
+# Fixed commentary (the figures it cites are in the tables above; re-check it when they move).
+READING = """## Reading the tables
+
+- **Against the paper:** on the walk the chain is about twice the paper's error in the image plane and in
+  depth, in every condition; the thin and heavy bodies cost little (the heavy walker, the paper's hardest
+  case, is no worse than normal here). The target (at or below the paper) is **not met**.
+- **What limits it, measured:** the *oracle* rows. Even the best candidate of every frame, smoothed, is
+  about 2 px off horizontally and 3.5 px in depth on the walk: the library's poses (50 mm pruning, two
+  straight walks) are that far from 16_15's, and smoothing cannot remove a systematic difference. The
+  chain loses another 1-1.5 px to that bound. On the dance the oracle itself is 15 px: the library has no
+  poses near 05_03's arabesques and arm folds (the paper's *Dancer-Arabesque* failure mode), so no chain
+  can track it; this is a retrieval gap, not a chaining one.
+- **First-order vs second-order:** the first-order chain swaps the legs where they cross (12 px
+  horizontally in two of the four walk conditions); Delta(2) removes those swaps, as the paper's use of it
+  in this very experiment suggests.
+- **What would close the gap** (not done yet): the simplex refinement of §2.4 against the observed
+  silhouette (it moves poses off the library grid, which is exactly what the oracle gap is), a denser
+  library (more walking trials; lower pruning threshold), and more hits for the chain.
+- Not reproduced yet: the convergence (Fig. 13) and end-effect (Fig. 14) experiments of §3.4.
+"""
+
+
 def bar_svg(title, names, series, colors, path):
     """Grouped bars: series = [(label, [value per name])]; a plain SVG, no dependencies."""
     w, h, left, bottom, top = 960, 360, 50, 70, 40
@@ -124,7 +146,7 @@ def main():
                 if tflags is None:
                     tflags = TRACKERS["chain"] + ["--oracle", truth]
                 out = os.path.join(work, tag + "-" + tracker)
-                run([os.path.join(tools, "silo-track"), masks, "-l", args.library, "-o", out, "--quiet"] + tflags)
+                run([os.path.join(tools, "silo-track"), masks, "-l", args.library, "-o", out, "--quiet", "--no-overlays"] + tflags)
                 ev = json.loads(run([os.path.join(tools, "silo-eval"), os.path.join(out, "points20.json"), truth, "--json"]))
                 results[(trial, cond, tracker)] = ev
                 with open(os.path.join(out, "report.json")) as f:
@@ -143,7 +165,7 @@ def main():
                  "480×240 (so the walk stays in view), in four conditions: the standard body (normal), the thin and "
                  "heavy bodies (tracked with the standard one), and normal with 2% of the pixels flipped (noisy).")
     lines.append("- **Library:** `%s`: %d poses, %d views (%d azimuths, level), built from `data/mocap` by `silo-pack`." % (
-        os.path.basename(args.library), lib_info["poses"], lib_info["views"], lib_info["views_per_pose"]))
+        "default.silo" if os.path.abspath(args.library) == os.path.abspath(ap.get_default("library")) else os.path.basename(args.library), lib_info["poses"], lib_info["views"], lib_info["views_per_pose"]))
     lines.append("- **Metric:** `silo-eval`: RMS deviation of the 20 points per axis, in pixels; the line of sight is "
                  "shifted by one constant per clip so its mean matches the truth's (as in the paper). A parallel "
                  "view cannot tell a clip from its kinetic jump (left and right exchanged, depth reflected: the same "
@@ -183,6 +205,7 @@ def main():
                     [(axis.replace("_", " "), [p[axis] for p in pts]) for axis in ("horizontal", "vertical", "line_of_sight")],
                     ["#1f77b4", "#ff7f0e", "#2ca02c"], svg)
             lines.append("![%s per point](%s)\n" % (trial, os.path.basename(svg)))
+    lines.append(READING)
     text = "\n".join(lines) + "\n"
     if args.write:
         with open(args.write, "w") as f:
