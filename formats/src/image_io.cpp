@@ -105,9 +105,9 @@ std::string jpeg_defect(std::span<const std::uint8_t> b) {
         if (m == 0xC4) {
             long left = long(len) - 2;
             std::size_t q = p + 4;
-            while (left > 0 && q + 17 <= b.size()) {
-                std::size_t n = 0;
-                for (std::size_t i = 1; i <= 16; ++i) n += b[q + i];
+            while (left > 0 && q < b.size()) {
+                std::size_t n = 0; // stb reads 0 past the end of the data
+                for (std::size_t i = 1; i <= 16; ++i) n += q + i < b.size() ? b[q + i] : 0;
                 if (n > 256)
                     return "corrupt JPEG: the Huffman table at byte " + std::to_string(q) + " declares " +
                            std::to_string(n) + " codes (at most 256)";
