@@ -54,7 +54,8 @@ bool channels_ok(int c) { return c == 1 || c == 3 || c == 4; }
 // Binary PGM/PPM (P5/P6): stb_image 2.27 ignores a short read of the pixel data and
 // returns the rest of its buffer uninitialised, so a cut file "decodes".  Check that the
 // bytes after the header cover W x H x channels samples.  `head` is the start of the
-// file (at least the header), `total` its size.  Empty string when complete or not P5/P6.
+// file (at least the header), `total` its size.  Empty string when complete or not P5/P6;
+// also refuses header numbers that would overflow stb's int parsing.
 std::string pnm_truncation(std::span<const std::uint8_t> head, std::size_t total) {
     if (head.size() < 2 || head[0] != 'P' || (head[1] != '5' && head[1] != '6')) return {};
     const std::size_t channels = head[1] == '5' ? 1 : 3;
@@ -72,6 +73,8 @@ std::string pnm_truncation(std::span<const std::uint8_t> head, std::size_t total
         if (pos >= head.size() || head[pos] < '0' || head[pos] > '9') return {}; // let stb report it
         while (pos < head.size() && head[pos] >= '0' && head[pos] <= '9' && x < (1ull << 40))
             x = x * 10 + (head[pos++] - '0');
+        // stb_image 2.27 parses these into an int without an overflow check (UB past 2^31).
+        if (x > 99'999'999) return "PNM header number " + std::to_string(x) + " is too large";
     }
     ++pos; // the single whitespace byte before the samples
     const unsigned long long need = v[0] * v[1] * channels * (v[2] > 255 ? 2 : 1);
@@ -182,6 +185,8 @@ parse_result decode_image(std::span<const std::uint8_t> bytes, std::string_view 
         return fail(source, parse_status::limit_exceeded, "image data over 2 GB");
     const int len = static_cast<int>(bytes.size());
     if (const std::string bad = jpeg_defect(bytes); !bad.empty()) return fail(source, parse_status::invalid_value, bad);
+    if (const std::string bad = pnm_truncation(bytes, bytes.size()); !bad.empty()) // before stb parses it
+        return fail(source, bad.find("truncated") != std::string::npos ? parse_status::unexpected_end : parse_status::limit_exceeded, bad);
     int w = 0, h = 0, comp = 0;
     if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &comp)) {
         const char* why = stbi_failure_reason();
@@ -190,8 +195,6 @@ parse_result decode_image(std::span<const std::uint8_t> bytes, std::string_view 
     }
     if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(options.max_pixels))
         return fail(source, parse_status::limit_exceeded, size_message(w, h, options.max_pixels));
-    if (const std::string cut = pnm_truncation(bytes, bytes.size()); !cut.empty())
-        return fail(source, parse_status::unexpected_end, cut);
     if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6') && comp != options.channels &&
         stbi_is_16_bit_from_memory(bytes.data(), len)) {
         // stb_image 2.27 changes the channels of a 16-bit PNM with its 8-bit converter and
