@@ -28,11 +28,25 @@
 #include <new>
 #include <vector>
 
+// Under AddressSanitizer the sanitizer owns operator new; replacing it there would test the
+// replacement, not the tracker, so the sanitizer build skips this file's case (the gcc builds run it).
+#if defined(__SANITIZE_ADDRESS__)
+#define SILO_NO_ALLOC_TEST_SKIPPED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SILO_NO_ALLOC_TEST_SKIPPED 1
+#endif
+#endif
+#ifndef SILO_NO_ALLOC_TEST_SKIPPED
+#define SILO_NO_ALLOC_TEST_SKIPPED 0
+#endif
+
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
 } // namespace
 
+#if !SILO_NO_ALLOC_TEST_SKIPPED
 void* operator new(std::size_t n) {
     if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
     if (void* p = std::malloc(n ? n : 1)) return p;
@@ -47,8 +61,13 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 TEST_CASE("no allocation: 300 frames through the per-frame tracking path, then smoothing, allocate nothing") {
+    if (SILO_NO_ALLOC_TEST_SKIPPED) {
+        MESSAGE("skipped under AddressSanitizer (it owns operator new); the gcc builds run this case");
+        return;
+    }
     // A small real library (09_06) and masks rendered from it beforehand (rendering is test set-up).
     silo::io::library_build_options lo;
     lo.azimuth_count = 12;
