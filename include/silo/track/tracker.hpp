@@ -125,7 +125,6 @@ public:
         chain_ = chain(std::span<frame_record>(recs, window));
         frames_ = 0;
         cur_ = 0;
-        have_prev_ = false;
         return tracker_status::ok;
     }
 
@@ -196,7 +195,6 @@ public:
             chain_.push(un, d1);
         }
         cur_ = (cur_ + 1) % 3;
-        have_prev_ = true;
         ++frames_;
         r.hits = static_cast<std::uint32_t>(nh);
         r.candidates = static_cast<std::uint32_t>(n);
@@ -240,7 +238,6 @@ private:
     part_motion_state* states_[3] = {nullptr, nullptr, nullptr};
     chain2* chain2_ = nullptr;
     int cur_ = 0;
-    bool have_prev_ = false;
     chain chain_{std::span<frame_record>{}};
 };
 
