@@ -67,8 +67,10 @@ bool parse_size(const std::string& s, int& w, int& h) {
     if (x == std::string::npos) return false;
     char* e1 = nullptr;
     char* e2 = nullptr;
-    const long a = std::strtol(s.substr(0, x).c_str(), &e1, 10), b = std::strtol(s.substr(x + 1).c_str(), &e2, 10);
-    if (!e1 || *e1 || !e2 || *e2 || a < 8 || b < 8 || a > 8192 || b > 8192) return false;
+    // Named strings: the end pointers point into them, so they must outlive the checks below.
+    const std::string sw = s.substr(0, x), sh = s.substr(x + 1);
+    const long a = std::strtol(sw.c_str(), &e1, 10), b = std::strtol(sh.c_str(), &e2, 10);
+    if (sw.empty() || sh.empty() || !e1 || *e1 || !e2 || *e2 || a < 8 || b < 8 || a > 8192 || b > 8192) return false;
     w = int(a);
     h = int(b);
     return true;
