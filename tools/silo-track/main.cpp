@@ -14,6 +14,7 @@
 // written to a temporary name and renamed, so a failed run leaves nothing
 // half-written.
 #include "common/cli.hpp"
+#include "refine_track.hpp"
 
 #include "silo/body/body_dimensions.hpp"
 #include "silo/body/body_model.hpp"
@@ -61,6 +62,9 @@ void print_help() {
         "                      resolves legs crossing in side views; about K times slower, so --hits 30 suits it)\n"
         "  --lambda2 L         weight of the velocity-change term (default 1)\n"
         "  --no-smooth         write the chained poses without spline smoothing\n"
+        "  --refine            refine the smoothed track against the masks (paper §2.4, Eq. 6): Nelder-Mead\n"
+        "                      over each spline block's offsets and rates of the side-visible joints; slow\n"
+        "  --refine-evals N    energy evaluations per block (default 300)\n"
         "  --block N           spline block length in frames (default 11)\n"
         "  --overlap N         spline block overlap in frames (default 5)\n"
         "  --frames N          track only the first N frames\n"
@@ -94,7 +98,8 @@ int main(int argc, char** argv) {
     long max_frames = -1;
     std::string oracle_path;
     double fps = 30;
-    bool gltf_text = false, overlays = true;
+    bool gltf_text = false, overlays = true, refine = false;
+    silo::refine_options ropt;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -133,6 +138,11 @@ int main(int argc, char** argv) {
             topt.kinetic_jumps = false;
         } else if (a == "--no-smooth") {
             smooth = false;
+        } else if (a == "--refine") {
+            refine = true;
+        } else if (a == "--refine-evals") {
+            if (!num(x, 10, 1e6) || x != std::floor(x)) return silo::cli::usage_error(tool, "--refine-evals needs 10..1000000");
+            ropt.search.max_evaluations = std::size_t(x);
         } else if (a == "--block") {
             if (!num(x, 3, 1000) || x != std::floor(x)) return silo::cli::usage_error(tool, "--block needs 3..1000 frames");
             sopt.block_length = std::size_t(x);
@@ -165,6 +175,7 @@ int main(int argc, char** argv) {
     if (lib_path.empty()) return silo::cli::usage_error(tool, "missing -l LIB.silo (build one with silo-pack)");
     if (out_dir.empty()) return silo::cli::usage_error(tool, "missing -o OUTDIR");
     if (sopt.overlap >= sopt.block_length) return silo::cli::usage_error(tool, "--overlap must be smaller than --block");
+    if (refine && !smooth) return silo::cli::usage_error(tool, "--refine works on the smoothed track: drop --no-smooth");
     const auto t_start = clock_type::now();
 
     // Library, mapped in place.
@@ -288,6 +299,31 @@ int main(int argc, char** argv) {
         smoothed = raw;
     }
     const double t_smooth = seconds_since(t0);
+    t0 = clock_type::now();
+    silo::cli::refine_track_report refine_rep;
+    if (refine) {
+        std::vector<std::uint8_t> rmask(std::size_t(width) * height);
+        std::string rerr;
+        bool read_failed = false;
+        silo::cli::progress bar3("refining", n, quiet);
+        auto mask_of = [&](std::size_t f) -> silo::mask_view {
+            bar3.update(f + 1);
+            if (path[f] == silo::viterbi_skipped) return {};
+            if (const auto r = silo::io::read_image(names[f].string(), img, ro); !r || img.width != width || img.height != height) {
+                read_failed = true;
+                rerr = r ? names[f].string() + ": size changed" : r.description();
+                return {};
+            }
+            for (std::size_t i = 0; i < rmask.size(); ++i) rmask[i] = img.pixels[i] > 127 ? 255 : 0;
+            return {rmask.data(), width, height};
+        };
+        smoothed = raw;
+        if (!silo::cli::refine_track(dims, smoothed, n, width, height, mask_of, ropt, sopt, refine_rep))
+            return silo::cli::fail(tool, "internal error: refinement failed");
+        bar3.finish();
+        if (read_failed) return silo::cli::fail(tool, rerr);
+    }
+    const double t_refine = seconds_since(t0);
     std::vector<silo::pose_vector> final_poses(n);
     for (std::size_t f = 0; f < n; ++f)
         for (std::size_t j = 0; j < d; ++j) final_poses[f][int(j)] = smoothed[f * d + j];
@@ -424,7 +460,17 @@ int main(int argc, char** argv) {
     rep += std::string(", \"second_order\": ") + (topt.second_order ? "true" : "false") + ", \"lambda2\": ";
     silo::cli::append_double(rep, topt.lambda2, 6);
     rep += std::string(", \"smooth\": ") + (smooth ? "true" : "false") + ", \"block\": " + std::to_string(sopt.block_length) +
-           ", \"overlap\": " + std::to_string(sopt.overlap) + ", \"oracle\": " + (oracle_path.empty() ? "false" : "true") + "}";
+           ", \"overlap\": " + std::to_string(sopt.overlap) + ", \"oracle\": " + (oracle_path.empty() ? "false" : "true") +
+           ", \"refine\": " + (refine ? "true" : "false") + ", \"refine_evaluations\": " +
+           std::to_string(ropt.search.max_evaluations) + "}";
+    if (refine) {
+        rep += ",\n \"refinement\": {\"blocks\": " + std::to_string(refine_rep.blocks) +
+               ", \"evaluations\": " + std::to_string(refine_rep.evaluations) + ", \"mean_zeta_before\": ";
+        silo::cli::append_double(rep, refine_rep.before, 6);
+        rep += ", \"mean_zeta_after\": ";
+        silo::cli::append_double(rep, refine_rep.after, 6);
+        rep += "}";
+    }
     rep += ",\n \"seconds\": {\"read\": ";
     silo::cli::append_double(rep, t_read, 6);
     rep += ", \"track\": ";
@@ -437,7 +483,9 @@ int main(int argc, char** argv) {
     silo::cli::append_double(rep, t_overlay, 6);
     rep += ", \"export\": ";
     silo::cli::append_double(rep, t_export, 6);
-    const double core = t_total_track + t_chain + t_smooth;
+    rep += ", \"refine\": ";
+    silo::cli::append_double(rep, t_refine, 6);
+    const double core = t_total_track + t_chain + t_smooth + t_refine;
     rep += "}, \"tracking_fps\": ";
     silo::cli::append_double(rep, core > 0 ? double(n) / core : 0.0, 6);
     rep += ", \"tracker_storage_bytes\": " + std::to_string(bytes);

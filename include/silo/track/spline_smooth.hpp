@@ -105,47 +105,56 @@ inline spline_status fit_spline_blocks(std::span<const double> values, std::size
     return spline_status::ok;
 }
 
+/// Evaluate the blended splines at one frame f (< n).  @param[out] row  d values
+/// Only the (at most three) blocks that cover f are visited, so refinement can re-evaluate
+/// one block's frames cheaply.
+inline void evaluate_spline_frame(std::span<const double> coeffs, std::size_t n, std::size_t d, std::size_t f,
+                                  double* row, const spline_options& o = {}) noexcept {
+    const std::size_t blocks = spline_block_count(n, o);
+    const std::size_t len = spline_block_size(n, o);
+    const std::size_t step = o.block_length - o.overlap;
+    const double centre = 0.5 * static_cast<double>(len - 1);
+    for (std::size_t j = 0; j < d; ++j) row[j] = 0.0;
+    double wsum = 0;
+    // Blocks b with start(b) <= f < start(b) + len; start(b) = b * step except the last.
+    const std::size_t b_lo = f + 1 > len ? (f + 1 - len) / step : 0;
+    for (std::size_t b = b_lo; b < blocks; ++b) {
+        const std::size_t start = spline_block_start(b, n, o);
+        if (start > f) break;
+        if (f >= start + len) continue;
+        const std::size_t i = f - start;
+        // The last block may overlap its predecessor by more than `overlap` frames:
+        // ramp over the actual overlap so the blend stays continuous.
+        std::size_t ov_prev = o.overlap;
+        if (b > 0) {
+            const std::size_t prev_end = spline_block_start(b - 1, n, o) + len;
+            ov_prev = prev_end > start ? prev_end - start : 0;
+        }
+        std::size_t ov_next = o.overlap;
+        if (b + 1 < blocks) {
+            const std::size_t next_start = spline_block_start(b + 1, n, o);
+            ov_next = start + len > next_start ? start + len - next_start : 0;
+        }
+        double w = 1.0;
+        if (b > 0) w = std::min(w, static_cast<double>(i + 1) / static_cast<double>(ov_prev + 1));
+        if (b + 1 < blocks) w = std::min(w, static_cast<double>(len - i) / static_cast<double>(ov_next + 1));
+        const double t = static_cast<double>(i) - centre;
+        for (std::size_t j = 0; j < d; ++j) {
+            const double v = coeffs[(b * 3 + 0) * d + j] + t * (coeffs[(b * 3 + 1) * d + j] + t * coeffs[(b * 3 + 2) * d + j]);
+            row[j] += w * v;
+        }
+        wsum += w;
+    }
+    if (wsum > 0)
+        for (std::size_t j = 0; j < d; ++j) row[j] /= wsum;
+}
+
 /// Evaluate the blended splines.  @param[out] out  n x d, row-major
 inline spline_status evaluate_spline_blocks(std::span<const double> coeffs, std::size_t n, std::size_t d,
                                             std::span<double> out, const spline_options& o = {}) noexcept {
     if (o.block_length < 3 || o.overlap >= o.block_length) return spline_status::bad_options;
     if (out.size() < n * d || coeffs.size() < spline_coefficient_count(n, d, o)) return spline_status::buffer_too_small;
-    const std::size_t blocks = spline_block_count(n, o);
-    const std::size_t len = spline_block_size(n, o);
-    const double centre = 0.5 * static_cast<double>(len - 1);
-    std::fill(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n * d), 0.0);
-    // Accumulate weighted values, then divide by the summed weight of each frame.
-    for (std::size_t f = 0; f < n; ++f) {
-        double wsum = 0;
-        for (std::size_t b = 0; b < blocks; ++b) {
-            const std::size_t start = spline_block_start(b, n, o);
-            if (f < start || f >= start + len) continue;
-            const std::size_t i = f - start;
-            // The last block may overlap its predecessor by more than `overlap` frames:
-            // ramp over the actual overlap so the blend stays continuous.
-            std::size_t ov_prev = o.overlap;
-            if (b > 0) {
-                const std::size_t prev_end = spline_block_start(b - 1, n, o) + len;
-                ov_prev = prev_end > start ? prev_end - start : 0;
-            }
-            std::size_t ov_next = o.overlap;
-            if (b + 1 < blocks) {
-                const std::size_t next_start = spline_block_start(b + 1, n, o);
-                ov_next = start + len > next_start ? start + len - next_start : 0;
-            }
-            double w = 1.0;
-            if (b > 0) w = std::min(w, static_cast<double>(i + 1) / static_cast<double>(ov_prev + 1));
-            if (b + 1 < blocks) w = std::min(w, static_cast<double>(len - i) / static_cast<double>(ov_next + 1));
-            const double t = static_cast<double>(i) - centre;
-            for (std::size_t j = 0; j < d; ++j) {
-                const double v = coeffs[(b * 3 + 0) * d + j] + t * (coeffs[(b * 3 + 1) * d + j] + t * coeffs[(b * 3 + 2) * d + j]);
-                out[f * d + j] += w * v;
-            }
-            wsum += w;
-        }
-        if (wsum > 0)
-            for (std::size_t j = 0; j < d; ++j) out[f * d + j] /= wsum;
-    }
+    for (std::size_t f = 0; f < n; ++f) evaluate_spline_frame(coeffs, n, d, f, out.data() + f * d, o);
     return spline_status::ok;
 }
 

@@ -1,0 +1,178 @@
+// silo/track/silhouette_energy.hpp - zeta (Eq. 3) between a RENDERED pose and
+// an observed mask, in pixels: the energy the refinement minimises (Eq. 6).
+//
+// What: the lookup's zeta compares the observation with a stored view; the
+//   refinement needs it for poses no view holds, so it renders them.
+//   observe_for_refinement() keeps, per frame, a region of interest (the
+//   observed box grown by a margin), the distance transform of the observed
+//   border inside it and the border's pixels.  silhouette_energy() renders a
+//   pose into that region (body model ellipsoids, the library's renderer),
+//   takes its border, and returns
+//     mean over rendered border of d(observed border)
+//   + mean over observed border of d(rendered border)
+//   (both directions averaged, as the lookup's zeta).  Outside the region
+//   the figure is clipped; a margin of a quarter of the figure's height keeps
+//   that from mattering for poses near the observed one.
+// Input -> output: mask -> refinement_observation; pose -> pixels.
+// Memory: caller buffers (refinement_observation_bytes, silhouette_energy_workspace_bytes
+//   for a region of at most `max_roi_pixels`); no allocation.
+// Errors: observe_for_refinement returns false for an empty mask or small buffers.
+#pragma once
+
+#include "silo/base/image_view.hpp"
+#include "silo/base/point.hpp"
+#include "silo/body/body_dimensions.hpp"
+#include "silo/body/body_model.hpp"
+#include "silo/body/body_shapes.hpp"
+#include "silo/body/ortho_camera.hpp"
+#include "silo/body/pose_parameters.hpp"
+#include "silo/body/render_silhouette.hpp"
+#include "silo/features/distance_transform.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+namespace silo {
+
+/// One observed frame, as the refinement needs it.  Views into caller storage.
+struct refinement_observation {
+    int x0 = 0, y0 = 0, width = 0, height = 0; ///< region of interest in frame pixels
+    const float* distance = nullptr;           ///< width x height: distance to the observed border
+    const point2i* border = nullptr;           ///< observed border pixels, region coordinates
+    std::size_t border_count = 0;
+};
+
+namespace detail {
+/// Border pixels of a mask: foreground with a 4-neighbour that is background or outside.
+inline std::size_t mask_border(mask_view m, point2i* out, std::size_t cap) noexcept {
+    std::size_t n = 0;
+    for (int y = 0; y < m.height; ++y) {
+        const std::uint8_t* r = m.row(y);
+        for (int x = 0; x < m.width; ++x) {
+            if (!r[x]) continue;
+            const bool edge = x == 0 || y == 0 || x + 1 == m.width || y + 1 == m.height || !r[x - 1] || !r[x + 1] ||
+                              !m.row(y - 1)[x] || !m.row(y + 1)[x];
+            if (edge && n < cap) out[n++] = {x, y};
+        }
+    }
+    return n;
+}
+inline std::byte* align64(std::byte* p) noexcept {
+    const auto v = reinterpret_cast<std::uintptr_t>(p);
+    return reinterpret_cast<std::byte*>((v + 63) & ~std::uintptr_t{63});
+}
+} // namespace detail
+
+/// Bytes of storage for one observation whose region holds at most max_roi_pixels.
+constexpr std::size_t refinement_observation_bytes(std::size_t max_roi_pixels) noexcept {
+    return 3 * 64 + max_roi_pixels * (sizeof(float) + sizeof(point2i));
+}
+
+/// Bytes of scratch for silhouette_energy (and observe_for_refinement) for such regions and a frame
+/// `frame_width` wide (the distance transform's row workspace).
+constexpr std::size_t silhouette_energy_workspace_bytes(std::size_t max_roi_pixels, int frame_width) noexcept {
+    return 4 * 64 + max_roi_pixels * (1 + sizeof(float) + sizeof(point2i)) +
+           distance_transform_workspace_bytes(frame_width, 1);
+}
+
+/// Build the observation of one frame.
+/// @param[in] mask     nonzero = person
+/// @param[in] margin   region margin as a fraction of the observed box's height (default 1/4)
+/// @param[in] storage  refinement_observation_bytes(max_roi_pixels); kept in use by `out`
+/// @param[in] scratch  silhouette_energy_workspace_bytes(max_roi_pixels, mask.width); clobbered
+/// @return false when the mask is empty or the region exceeds max_roi_pixels
+inline bool observe_for_refinement(mask_view mask, std::span<std::byte> storage, std::span<std::byte> scratch,
+                                   std::size_t max_roi_pixels, refinement_observation& out, double margin = 0.25) noexcept {
+    if (!mask.is_valid() || mask.empty()) return false;
+    if (storage.size() < refinement_observation_bytes(max_roi_pixels) ||
+        scratch.size() < silhouette_energy_workspace_bytes(max_roi_pixels, mask.width))
+        return false;
+    int xmin = mask.width, xmax = -1, ymin = mask.height, ymax = -1;
+    for (int y = 0; y < mask.height; ++y) {
+        const std::uint8_t* r = mask.row(y);
+        for (int x = 0; x < mask.width; ++x)
+            if (r[x]) {
+                xmin = std::min(xmin, x);
+                xmax = std::max(xmax, x);
+                ymin = std::min(ymin, y);
+                ymax = std::max(ymax, y);
+            }
+    }
+    if (xmax < 0) return false;
+    const int m = std::max(4, static_cast<int>(std::lround(margin * (ymax - ymin + 1))));
+    const int x0 = std::max(0, xmin - m), y0 = std::max(0, ymin - m);
+    const int x1 = std::min(mask.width - 1, xmax + m), y1 = std::min(mask.height - 1, ymax + m);
+    const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+    const std::size_t px = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    if (px > max_roi_pixels) return false;
+    auto* dist = reinterpret_cast<float*>(detail::align64(storage.data()));
+    auto* border = reinterpret_cast<point2i*>(detail::align64(reinterpret_cast<std::byte*>(dist + max_roi_pixels)));
+    const mask_view roi(mask.data + static_cast<std::ptrdiff_t>(y0) * mask.stride + x0, w, h, mask.stride);
+    // Border of the observed silhouette: the frame's own edges are not border (the person goes on
+    // beyond them), so test the frame's neighbours, not the region's.
+    std::size_t n = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!roi.at(x, y)) continue;
+            const int fx = x + x0, fy = y + y0;
+            const bool edge = !mask.value_or(fx - 1, fy, 1) || !mask.value_or(fx + 1, fy, 1) ||
+                              !mask.value_or(fx, fy - 1, 1) || !mask.value_or(fx, fy + 1, 1);
+            if (edge) border[n++] = {x, y};
+        }
+    if (n == 0) return false;
+    std::byte* ws = detail::align64(scratch.data());
+    if (distance_transform(std::span<const point2i>(border, n),
+                           std::span<std::byte>(ws, distance_transform_workspace_bytes(w, h)),
+                           mutable_float_view(dist, w, h)) != dt_status::ok)
+        return false;
+    out = {x0, y0, w, h, dist, border, n};
+    return true;
+}
+
+/// Zeta (pixels) of pose q against one observation.
+/// @param[in] scratch  silhouette_energy_workspace_bytes(max_roi_pixels, frame width) bytes; clobbered
+inline float silhouette_energy(const body_dimensions& dims, const pose_vector& q, const refinement_observation& obs,
+                               std::span<std::byte> scratch, body_shape shape = body_shape::normal) noexcept {
+    const int w = obs.width, h = obs.height;
+    const std::size_t px = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const float worst = static_cast<float>(std::hypot(w, h));
+    if (px == 0) return worst;
+    std::byte* p = detail::align64(scratch.data());
+    auto* dist = reinterpret_cast<float*>(p);
+    auto* border = reinterpret_cast<point2i*>(detail::align64(reinterpret_cast<std::byte*>(dist + px)));
+    auto* mask = reinterpret_cast<std::uint8_t*>(detail::align64(reinterpret_cast<std::byte*>(border + px)));
+    std::byte* ws = detail::align64(reinterpret_cast<std::byte*>(mask + px));
+    const std::size_t ws_bytes = distance_transform_workspace_bytes(w, h);
+    if (ws + ws_bytes > scratch.data() + scratch.size()) return worst;
+
+    body_pose_frames fk;
+    forward_kinematics(dims, q, fk);
+    std::array<part_shape, body_part_count> shapes;
+    body_part_shapes(dims, fk, shapes, shape);
+    ortho_camera cam;
+    cam.scale = q[index(pose_parameter::image_scale)];
+    cam.cx = q[index(pose_parameter::image_tx)] - obs.x0;
+    cam.cy = q[index(pose_parameter::image_ty)] - obs.y0;
+    std::fill(mask, mask + px, std::uint8_t{0});
+    render_silhouette(shapes, cam, mutable_mask_view(mask, w, h));
+    const std::size_t n = detail::mask_border(mask_view(mask, w, h), border, px);
+    if (n == 0) return worst;
+    double forward = 0;
+    for (std::size_t i = 0; i < n; ++i) forward += obs.distance[static_cast<std::size_t>(border[i].y) * w + border[i].x];
+    // Squared distances, rooted only where sampled: the square root of the whole region was a
+    // quarter of the cost.
+    if (distance_transform_sq(std::span<const point2i>(border, n), std::span<std::byte>(ws, ws_bytes),
+                              mutable_float_view(dist, w, h)) != dt_status::ok)
+        return worst;
+    double reverse = 0;
+    for (std::size_t i = 0; i < obs.border_count; ++i)
+        reverse += std::sqrt(dist[static_cast<std::size_t>(obs.border[i].y) * w + obs.border[i].x]);
+    return static_cast<float>(forward / static_cast<double>(n) +
+                              reverse / static_cast<double>(std::max<std::size_t>(obs.border_count, 1)));
+}
+
+} // namespace silo
