@@ -14,6 +14,7 @@
 // written to a temporary name and renamed, so a failed run leaves nothing
 // half-written.
 #include "common/cli.hpp"
+#include "chain_studies.hpp"
 #include "refine_track.hpp"
 
 #include "silo/body/body_dimensions.hpp"
@@ -73,6 +74,10 @@ void print_help() {
         "  --no-overlays       do not write overlays/ and overlays.png (faster on long clips)\n"
         "  --oracle TRUTH      research: instead of the chain, pick in every frame the candidate closest to\n"
         "                      the truth (points20 layout, e.g. silo-render's truth.json): the retrieval's upper bound\n"
+        "  --study-convergence N  research (paper Fig. 13): decode the first-order chain N times, the first\n"
+        "                      frame forced to a random library pose; writes convergence.json\n"
+        "  --study-prefixes    research (paper Fig. 14): decode every prefix of the clip alone; writes prefixes.json\n"
+        "  --seed S            random seed of --study-convergence (default 1)\n"
         "  --quiet             no progress bar or summary\n\n"
         "Example:\n"
         "  silo-render data/eval/mocap/asf-amc/16/16_15.amc -o out/walk --frames 100\n"
@@ -100,6 +105,8 @@ int main(int argc, char** argv) {
     double fps = 30;
     bool gltf_text = false, overlays = true, refine = false;
     silo::refine_options ropt;
+    long study_runs = 0, study_seed = 1;
+    bool study_prefixes = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -138,6 +145,14 @@ int main(int argc, char** argv) {
             topt.kinetic_jumps = false;
         } else if (a == "--no-smooth") {
             smooth = false;
+        } else if (a == "--study-convergence") {
+            if (!num(x, 1, 1e6) || x != std::floor(x)) return silo::cli::usage_error(tool, "--study-convergence needs 1..1000000 runs");
+            study_runs = long(x);
+        } else if (a == "--study-prefixes") {
+            study_prefixes = true;
+        } else if (a == "--seed") {
+            if (!num(x, 0, 1e15) || x != std::floor(x)) return silo::cli::usage_error(tool, "--seed needs an integer >= 0");
+            study_seed = long(x);
         } else if (a == "--refine") {
             refine = true;
         } else if (a == "--refine-evals") {
@@ -270,6 +285,49 @@ int main(int argc, char** argv) {
                     path[f] = std::int32_t(c);
                 }
             }
+        }
+    }
+    std::string study_convergence_json, study_prefixes_json;
+    if (study_runs > 0 || study_prefixes) {
+        silo::cli::chain_tables tables;
+        tables.lambda = topt.lambda;
+        tables.jump_pairs = topt.kinetic_jumps;
+        tables.weights = silo::standard_motion_weights(dims.stature);
+        tables.unary.resize(n);
+        tables.states.resize(n);
+        tables.boxes.resize(n);
+        for (std::size_t f = 0; f < n; ++f) {
+            tables.boxes[f] = log[f].report.frame;
+            if (log[f].report.status != silo::tracker_status::ok) continue;
+            for (std::uint32_t c = 0; c < log[f].report.candidates; ++c) {
+                tables.unary[f].push_back(trk->candidate(f, std::int32_t(c)).zeta);
+                silo::part_motion_state st;
+                silo::compute_motion_state(dims, trk->pose(f, std::int32_t(c)), st, tables.weights);
+                tables.states[f].push_back(st);
+            }
+        }
+        silo::cli::compute_transitions(tables);
+        auto list = [](const auto& v) {
+            std::string r = "[";
+            for (std::size_t i = 0; i < v.size(); ++i) {
+                if (i) r += ", ";
+                silo::cli::append_double(r, double(v[i]), 6);
+            }
+            return r + "]";
+        };
+        if (study_runs > 0) {
+            const auto c = silo::cli::study_convergence(tables, lib, dims, std::size_t(study_runs), std::uint64_t(study_seed));
+            study_convergence_json = "{\"study\": \"convergence (paper Fig. 13)\", \"chain\": \"first order\", \"runs\": " +
+                                     std::to_string(c.runs) + ", \"seed\": " + std::to_string(study_seed) +
+                                     ",\n \"distinct_per_frame\": " + list(c.distinct) +
+                                     ",\n \"distinct_solutions_per_frame\": " + list(c.distinct_paths) +
+                                     ",\n \"agree_with_free_chain_per_frame\": " + list(c.agree) + "}\n";
+        }
+        if (study_prefixes) {
+            const auto p = silo::cli::study_prefixes(tables);
+            study_prefixes_json = "{\"study\": \"end effects (paper Fig. 14)\", \"chain\": \"first order\",\n \"length\": " +
+                                  list(p.length) + ",\n \"changed_frames\": " + list(p.changed) +
+                                  ",\n \"reach\": " + list(p.reach) + "}\n";
         }
     }
     const std::size_t d = silo::pose_parameter_count;
@@ -532,6 +590,11 @@ int main(int argc, char** argv) {
     if (!silo::cli::write_file_atomic((out / "poses.csv").string(), csv, err) ||
         !silo::cli::write_file_atomic((out / "points20.json").string(), pts, err) ||
         !silo::cli::write_file_atomic((out / "report.json").string(), rep, err))
+        return silo::cli::fail(tool, err);
+    if (!study_convergence_json.empty() &&
+        !silo::cli::write_file_atomic((out / "convergence.json").string(), study_convergence_json, err))
+        return silo::cli::fail(tool, err);
+    if (!study_prefixes_json.empty() && !silo::cli::write_file_atomic((out / "prefixes.json").string(), study_prefixes_json, err))
         return silo::cli::fail(tool, err);
     if (!quiet)
         std::fprintf(stderr,
