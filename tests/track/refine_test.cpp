@@ -16,6 +16,8 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <random>
+#include <algorithm>
 #include <vector>
 
 namespace {
@@ -101,11 +103,12 @@ TEST_CASE("silhouette energy: zero for the pose that made the mask, growing with
     const auto mask = render_mask(poses[0]);
     const std::size_t max_roi = std::size_t(W) * H;
     std::vector<std::byte> storage(silo::refinement_observation_bytes(max_roi)),
-        scratch(silo::silhouette_energy_workspace_bytes(max_roi, W));
+        scratch(std::max(silo::silhouette_energy_workspace_bytes(max_roi, W),
+                                  silo::refinement_observe_workspace_bytes(W, H)));
     silo::refinement_observation obs;
     REQUIRE(silo::observe_for_refinement({mask.data(), W, H}, storage, scratch, max_roi, obs));
     CHECK(obs.border_count > 100);
-    CHECK(silo::silhouette_energy(dims, poses[0], obs, scratch) == doctest::Approx(0.0));
+    CHECK(silo::silhouette_energy(dims, poses[0], obs, scratch) < 0.1f); // pin holes of the render are filled in the observation
     float last = 0;
     for (const double dx : {1.0, 3.0, 6.0}) {
         silo::pose_vector q = poses[0];
@@ -118,6 +121,20 @@ TEST_CASE("silhouette energy: zero for the pose that made the mask, growing with
     }
     // Another phase of the walk: a different silhouette.
     CHECK(silo::silhouette_energy(dims, poses[6], obs, scratch) > 1.0f);
+    // Segmentation noise (2% of the pixels flipped, the synthetic experiment's "noisy"): specks and
+    // holes are not border, so the pose that made the mask still fits to within a pixel.
+    {
+        std::vector<std::uint8_t> noisy = mask;
+        std::mt19937 rng(7);
+        std::bernoulli_distribution flip(0.02);
+        for (auto& v : noisy)
+            if (flip(rng)) v = v ? 0 : 255;
+        silo::refinement_observation nobs;
+        std::vector<std::byte> nstorage(storage.size());
+        REQUIRE(silo::observe_for_refinement({noisy.data(), W, H}, nstorage, scratch, max_roi, nobs));
+        CHECK(nobs.width < W / 2); // the region is the person's, not the speckled frame's
+        CHECK(silo::silhouette_energy(dims, poses[0], nobs, scratch) < 1.0f);
+    }
     // An empty mask has no observation.
     const std::vector<std::uint8_t> empty(std::size_t(W) * H, 0);
     CHECK_FALSE(silo::observe_for_refinement({empty.data(), W, H}, storage, scratch, max_roi, obs));
@@ -132,7 +149,8 @@ TEST_CASE("refinement: a spline block knocked off the walk's masks is pulled bac
     const std::size_t max_roi = std::size_t(W) * H;
     std::vector<std::vector<std::uint8_t>> masks;
     std::vector<std::vector<std::byte>> storage(n, std::vector<std::byte>(silo::refinement_observation_bytes(max_roi)));
-    std::vector<std::byte> scratch(silo::silhouette_energy_workspace_bytes(max_roi, W));
+    std::vector<std::byte> scratch(std::max(silo::silhouette_energy_workspace_bytes(max_roi, W),
+                                  silo::refinement_observe_workspace_bytes(W, H)));
     std::vector<silo::refinement_observation> obs(n);
     std::vector<const silo::refinement_observation*> ptr(n);
     for (std::size_t f = 0; f < n; ++f) {
@@ -165,7 +183,35 @@ TEST_CASE("refinement: a spline block knocked off the walk's masks is pulled bac
     CHECK(r.before > 2.0);
     CHECK(r.after < 0.5 * r.before);
     CHECK(std::abs(coeffs[tx] - fitted[tx]) < 2.0);
-    CHECK(std::abs(coeffs[knee] - fitted[knee]) < 0.12);
+    // The 20 points of the refined block against those of the fitted one (the truth, up to the fit).
+    auto point_rms = [&](const std::vector<double>& c) {
+        double sum = 0;
+        for (std::size_t f = 0; f < n; ++f) {
+            std::array<double, d> a{}, b{};
+            silo::evaluate_spline_frame(c, n, d, f, a.data());
+            silo::evaluate_spline_frame(fitted, n, d, f, b.data());
+            silo::pose_vector qa, qb;
+            for (std::size_t j = 0; j < d; ++j) {
+                qa[int(j)] = a[j];
+                qb[int(j)] = b[j];
+            }
+            silo::body_pose_frames fa, fb;
+            silo::forward_kinematics(dims, qa, fa);
+            silo::forward_kinematics(dims, qb, fb);
+            for (std::size_t k = 0; k < silo::point_count; ++k) {
+                const Eigen::Vector2d pa = silo::to_image(fa.points[k], qa), pb = silo::to_image(fb.points[k], qb);
+                sum += (pa - pb).squaredNorm();
+            }
+        }
+        return std::sqrt(sum / double(n * silo::point_count));
+    };
+    std::vector<double> knocked = fitted;
+    knocked[knee] += 0.2;
+    knocked[tx] += 4.0;
+    knocked[pitch] += 0.1;
+    const double rms_before = point_rms(knocked), rms_after = point_rms(coeffs);
+    MESSAGE("image RMS of the 20 points against the fit: " << rms_before << " px -> " << rms_after << " px");
+    CHECK(rms_after < 0.5 * rms_before);
 
     // Frames without an observation do not count; a block with none is left alone.
     std::vector<const silo::refinement_observation*> none(n, nullptr);

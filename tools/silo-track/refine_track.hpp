@@ -12,6 +12,7 @@
 #include "silo/track/spline_smooth.hpp"
 #include "silo/track/tracker.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -39,7 +40,8 @@ inline bool refine_track(const body_dimensions& dims, std::vector<double>& poses
     std::vector<double> coeffs(spline_coefficient_count(n, d, so));
     if (fit_spline_blocks(poses, n, d, coeffs, so) != spline_status::ok) return false;
     const std::size_t max_roi = std::size_t(width) * std::size_t(height);
-    std::vector<std::byte> scratch(silhouette_energy_workspace_bytes(max_roi, width));
+    std::vector<std::byte> scratch(std::max(silhouette_energy_workspace_bytes(max_roi, width),
+                                            refinement_observe_workspace_bytes(width, height)));
     struct held {
         std::vector<std::byte> storage;
         refinement_observation obs;

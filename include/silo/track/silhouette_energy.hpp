@@ -5,7 +5,11 @@
 //   refinement needs it for poses no view holds, so it renders them.
 //   observe_for_refinement() keeps, per frame, a region of interest (the
 //   observed box grown by a margin), the distance transform of the observed
-//   border inside it and the border's pixels.  silhouette_energy() renders a
+//   border inside it and the border's pixels.  Only the largest blob counts,
+//   with its small holes filled: specks of segmentation noise and pin holes
+//   are not border (with them, 2% of flipped pixels wrecked the refinement:
+//   every speck pulled).  Larger holes (an arm against the hip) stay, as the
+//   renderer makes them too.  silhouette_energy() renders a
 //   pose into that region (body model ellipsoids, the library's renderer),
 //   takes its border, and returns
 //     mean over rendered border of d(observed border)
@@ -27,6 +31,7 @@
 #include "silo/body/ortho_camera.hpp"
 #include "silo/body/pose_parameters.hpp"
 #include "silo/body/render_silhouette.hpp"
+#include "silo/segment/connected_components.hpp"
 #include "silo/features/distance_transform.hpp"
 
 #include <algorithm>
@@ -79,54 +84,90 @@ constexpr std::size_t silhouette_energy_workspace_bytes(std::size_t max_roi_pixe
            distance_transform_workspace_bytes(frame_width, 1);
 }
 
+/// Bytes of scratch for observe_for_refinement on a W x H mask.
+constexpr std::size_t refinement_observe_workspace_bytes(int width, int height) noexcept {
+    const std::size_t px = static_cast<std::size_t>(width > 0 ? width : 0) * static_cast<std::size_t>(height > 0 ? height : 0);
+    return 5 * 64 + px * (sizeof(std::int32_t) + 1) + connected_components_workspace_bytes(width, height) +
+           (max_components(width, height) + 2) * sizeof(std::int32_t) + distance_transform_workspace_bytes(width, 1);
+}
+
 /// Build the observation of one frame.
-/// @param[in] mask     nonzero = person
+/// @param[in] mask     nonzero = person (the largest blob is taken, holes under hole_fraction of it filled)
 /// @param[in] margin   region margin as a fraction of the observed box's height (default 1/4)
 /// @param[in] storage  refinement_observation_bytes(max_roi_pixels); kept in use by `out`
-/// @param[in] scratch  silhouette_energy_workspace_bytes(max_roi_pixels, mask.width); clobbered
+/// @param[in] scratch  refinement_observe_workspace_bytes(W, H); clobbered
 /// @return false when the mask is empty or the region exceeds max_roi_pixels
 inline bool observe_for_refinement(mask_view mask, std::span<std::byte> storage, std::span<std::byte> scratch,
-                                   std::size_t max_roi_pixels, refinement_observation& out, double margin = 0.25) noexcept {
+                                   std::size_t max_roi_pixels, refinement_observation& out, double margin = 0.25,
+                                   double hole_fraction = 0.005) noexcept {
     if (!mask.is_valid() || mask.empty()) return false;
     if (storage.size() < refinement_observation_bytes(max_roi_pixels) ||
-        scratch.size() < silhouette_energy_workspace_bytes(max_roi_pixels, mask.width))
+        scratch.size() < refinement_observe_workspace_bytes(mask.width, mask.height))
         return false;
-    int xmin = mask.width, xmax = -1, ymin = mask.height, ymax = -1;
-    for (int y = 0; y < mask.height; ++y) {
-        const std::uint8_t* r = mask.row(y);
-        for (int x = 0; x < mask.width; ++x)
-            if (r[x]) {
+    const int W = mask.width, H = mask.height;
+    const std::size_t npx = mask.pixel_count();
+    auto* labels = reinterpret_cast<std::int32_t*>(detail::align64(scratch.data()));
+    auto* clean = reinterpret_cast<std::uint8_t*>(detail::align64(reinterpret_cast<std::byte*>(labels + npx)));
+    std::byte* cc_ws = detail::align64(reinterpret_cast<std::byte*>(clean + npx));
+    const std::size_t cc_bytes = connected_components_workspace_bytes(W, H);
+    auto* area = reinterpret_cast<std::int32_t*>(detail::align64(cc_ws + cc_bytes));
+    std::byte* dt_ws = detail::align64(reinterpret_cast<std::byte*>(area + max_components(W, H) + 2));
+    const mutable_index_view lab(labels, W, H);
+    // 1. The largest 8-connected blob.
+    cc_result cr = label_components(mask, lab, std::span<std::byte>(cc_ws, cc_bytes), connectivity::eight);
+    if (cr.status != cc_status::ok || cr.count == 0) return false;
+    std::fill(area, area + cr.count + 1, 0);
+    for (std::size_t i = 0; i < npx; ++i) ++area[labels[i]];
+    std::int32_t best = 1;
+    for (std::int32_t c = 2; c <= cr.count; ++c)
+        if (area[c] > area[best]) best = c;
+    const std::int32_t body_area = area[best];
+    for (std::size_t i = 0; i < npx; ++i) clean[i] = labels[i] == best ? 255 : 0;
+    // 2. Fill its small holes: 4-connected background components off the frame's edge.
+    for (std::size_t i = 0; i < npx; ++i) clean[i] = clean[i] ? 0 : 255; // invert
+    cr = label_components(mask_view(clean, W, H), lab, std::span<std::byte>(cc_ws, cc_bytes), connectivity::four);
+    if (cr.status != cc_status::ok) return false;
+    std::fill(area, area + cr.count + 1, 0);
+    for (std::size_t i = 0; i < npx; ++i) ++area[labels[i]];
+    for (int x = 0; x < W; ++x) area[labels[x]] = area[labels[static_cast<std::size_t>(H - 1) * W + x]] = -1;
+    for (int y = 0; y < H; ++y) area[labels[static_cast<std::size_t>(y) * W]] = area[labels[static_cast<std::size_t>(y) * W + W - 1]] = -1;
+    const double hole_max = hole_fraction * body_area;
+    for (std::size_t i = 0; i < npx; ++i) {
+        const std::int32_t l = labels[i];
+        // foreground of the inverted image = background of the person
+        clean[i] = (l == 0 || (area[l] >= 0 && static_cast<double>(area[l]) <= hole_max)) ? 255 : 0;
+    }
+    // 3. Box, region, border.
+    int xmin = W, xmax = -1, ymin = H, ymax = -1;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x)
+            if (clean[static_cast<std::size_t>(y) * W + x]) {
                 xmin = std::min(xmin, x);
                 xmax = std::max(xmax, x);
                 ymin = std::min(ymin, y);
                 ymax = std::max(ymax, y);
             }
-    }
     if (xmax < 0) return false;
     const int m = std::max(4, static_cast<int>(std::lround(margin * (ymax - ymin + 1))));
     const int x0 = std::max(0, xmin - m), y0 = std::max(0, ymin - m);
-    const int x1 = std::min(mask.width - 1, xmax + m), y1 = std::min(mask.height - 1, ymax + m);
+    const int x1 = std::min(W - 1, xmax + m), y1 = std::min(H - 1, ymax + m);
     const int w = x1 - x0 + 1, h = y1 - y0 + 1;
     const std::size_t px = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     if (px > max_roi_pixels) return false;
     auto* dist = reinterpret_cast<float*>(detail::align64(storage.data()));
     auto* border = reinterpret_cast<point2i*>(detail::align64(reinterpret_cast<std::byte*>(dist + max_roi_pixels)));
-    const mask_view roi(mask.data + static_cast<std::ptrdiff_t>(y0) * mask.stride + x0, w, h, mask.stride);
-    // Border of the observed silhouette: the frame's own edges are not border (the person goes on
-    // beyond them), so test the frame's neighbours, not the region's.
+    const mask_view cm(clean, W, H);
+    // The frame's own edges are not border (the person goes on beyond them): outside counts as person.
     std::size_t n = 0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            if (!roi.at(x, y)) continue;
-            const int fx = x + x0, fy = y + y0;
-            const bool edge = !mask.value_or(fx - 1, fy, 1) || !mask.value_or(fx + 1, fy, 1) ||
-                              !mask.value_or(fx, fy - 1, 1) || !mask.value_or(fx, fy + 1, 1);
-            if (edge) border[n++] = {x, y};
+    for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+            if (!cm.at(x, y)) continue;
+            if (!cm.value_or(x - 1, y, 1) || !cm.value_or(x + 1, y, 1) || !cm.value_or(x, y - 1, 1) || !cm.value_or(x, y + 1, 1))
+                border[n++] = {x - x0, y - y0};
         }
     if (n == 0) return false;
-    std::byte* ws = detail::align64(scratch.data());
     if (distance_transform(std::span<const point2i>(border, n),
-                           std::span<std::byte>(ws, distance_transform_workspace_bytes(w, h)),
+                           std::span<std::byte>(dt_ws, distance_transform_workspace_bytes(w, h)),
                            mutable_float_view(dist, w, h)) != dt_status::ok)
         return false;
     out = {x0, y0, w, h, dist, border, n};
