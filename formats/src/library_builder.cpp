@@ -10,13 +10,17 @@
 #include "silo/io/motion_retarget.hpp"
 #include "silo/io/silo_file_writer.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <numeric>
 #include <thread>
 
 namespace silo::io {
@@ -103,6 +107,131 @@ bool describe_library_view(const silo::pose_vector& pose, const silo::view_direc
     out.centre_y = static_cast<std::int16_t>(std::lround((fr.centre_y - c) * mm));
     out.height = static_cast<std::uint16_t>(std::lround(fr.height * mm));
     return true;
+}
+
+void pose_neighbour_feature(const silo::pose_record& pose, float out[60]) {
+    silo::pose_vector q;
+    for (std::size_t i = 0; i < silo::library_parameter_count; ++i) q[static_cast<int>(i)] = pose.parameters[i];
+    std::array<Eigen::Vector3d, silo::point_count> pts;
+    pose_points(silo::standard_body_dimensions(), q, pts);
+    const double s = 1.0 / std::sqrt(static_cast<double>(silo::point_count));
+    for (std::size_t i = 0; i < silo::point_count; ++i)
+        for (int c = 0; c < 3; ++c) out[i * 3 + std::size_t(c)] = static_cast<float>(pts[i][c] * s);
+}
+
+void find_pose_neighbours(const std::vector<float>& points, std::size_t n, std::size_t dims, std::uint32_t k, double radius,
+                          unsigned threads, std::vector<std::uint32_t>& rows, std::uint64_t* comparisons) {
+    const std::size_t w = 1 + std::size_t(k);
+    rows.assign(n * w, silo::pose_neighbour_unused);
+    if (comparisons) *comparisons = 0;
+    if (n == 0 || k == 0) {
+        for (std::size_t p = 0; p < n; ++p) rows[p * w] = 0;
+        return;
+    }
+    // Principal axes: distances are unchanged by the rotation, and most of the spread lands in the
+    // first coordinates, so (a) sorting by the first one bounds the sweep and (b) a partial sum over
+    // the leading coordinates passes the bound early for far poses.
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(Eigen::Index(dims));
+    for (std::size_t p = 0; p < n; ++p)
+        for (std::size_t d = 0; d < dims; ++d) mean[Eigen::Index(d)] += points[p * dims + d];
+    mean /= double(n);
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(Eigen::Index(dims), Eigen::Index(dims));
+    Eigen::VectorXd x(static_cast<Eigen::Index>(dims));
+    for (std::size_t p = 0; p < n; ++p) {
+        for (std::size_t d = 0; d < dims; ++d) x[Eigen::Index(d)] = points[p * dims + d] - mean[Eigen::Index(d)];
+        cov.selfadjointView<Eigen::Lower>().rankUpdate(x);
+    }
+    cov = cov.selfadjointView<Eigen::Lower>();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
+    const Eigen::MatrixXd axes = es.eigenvectors().rowwise().reverse(); // largest variance first
+    std::vector<float> rot(n * dims);
+    for (std::size_t p = 0; p < n; ++p) {
+        for (std::size_t d = 0; d < dims; ++d) x[Eigen::Index(d)] = points[p * dims + d] - mean[Eigen::Index(d)];
+        const Eigen::VectorXd y = axes.transpose() * x;
+        for (std::size_t d = 0; d < dims; ++d) rot[p * dims + d] = static_cast<float>(y[Eigen::Index(d)]);
+    }
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return rot[a * dims] < rot[b * dims]; });
+    std::vector<float> sorted(n * dims); // rows in sweep order, so the sweep reads memory in order
+    for (std::size_t i = 0; i < n; ++i) std::copy_n(rot.begin() + std::ptrdiff_t(order[i] * dims), dims, sorted.begin() + std::ptrdiff_t(i * dims));
+
+    const double r2 = radius * radius;
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::uint64_t> compared{0};
+    constexpr std::size_t block = 64;
+    auto worker = [&]() {
+        struct best { double d2; std::uint32_t pose; };
+        std::vector<best> heap; // max-heap of the k nearest so far (front = farthest kept)
+        const auto farther = [](const best& a, const best& b) { return a.d2 < b.d2 || (a.d2 == b.d2 && a.pose < b.pose); };
+        std::uint64_t local = 0;
+        for (std::size_t b0; (b0 = next.fetch_add(block)) < n;) {
+            for (std::size_t i = b0; i < std::min(n, b0 + block); ++i) {
+                heap.clear();
+                const float* a = sorted.data() + i * dims;
+                double bound = r2; // squared: a candidate must be within it
+                auto consider = [&](std::size_t j) {
+                    const float* b = sorted.data() + j * dims;
+                    double s = 0;
+                    for (std::size_t d = 0; d < dims && s <= bound; ++d) {
+                        const double e = double(a[d]) - double(b[d]);
+                        s += e * e;
+                    }
+                    ++local;
+                    if (s > bound) return;
+                    const best c{s, order[j]};
+                    if (heap.size() == k) {
+                        if (!farther(c, heap.front())) return;
+                        std::pop_heap(heap.begin(), heap.end(), farther);
+                        heap.back() = c;
+                    } else {
+                        heap.push_back(c);
+                    }
+                    std::push_heap(heap.begin(), heap.end(), farther);
+                    if (heap.size() == k) bound = std::min(bound, heap.front().d2);
+                };
+                // Sweep both ways until the first coordinate alone is past the bound.
+                for (std::size_t j = i + 1; j < n; ++j) {
+                    const double e = double(sorted[j * dims]) - double(a[0]);
+                    if (e * e > bound) break;
+                    consider(j);
+                }
+                for (std::size_t j = i; j-- > 0;) {
+                    const double e = double(a[0]) - double(sorted[j * dims]);
+                    if (e * e > bound) break;
+                    consider(j);
+                }
+                std::sort_heap(heap.begin(), heap.end(), farther);
+                std::uint32_t* row = rows.data() + std::size_t(order[i]) * w;
+                row[0] = static_cast<std::uint32_t>(heap.size());
+                for (std::size_t m = 0; m < heap.size(); ++m) row[1 + m] = heap[m].pose;
+            }
+        }
+        compared += local;
+    };
+    const unsigned nthreads = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < nthreads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+    if (comparisons) *comparisons = compared.load();
+}
+
+void build_pose_neighbours(built_library& lib, const library_build_options& o) {
+    lib.neighbour_rows.clear();
+    lib.neighbour_header = silo::pose_neighbour_header{};
+    if (o.neighbours == 0) return;
+    const auto t0 = clock_type::now();
+    const std::uint32_t k = std::min<std::uint32_t>(o.neighbours, silo::pose_neighbours_capacity);
+    constexpr std::size_t dims = 3 * silo::point_count;
+    const std::size_t n = lib.poses.size();
+    std::vector<float> feats(n * dims);
+    for (std::size_t p = 0; p < n; ++p) pose_neighbour_feature(lib.poses[p], feats.data() + p * dims);
+    find_pose_neighbours(feats, n, dims, k, o.neighbour_threshold_m, o.threads, lib.neighbour_rows);
+    lib.neighbour_header.max_neighbours = k;
+    lib.neighbour_header.pose_count = static_cast<std::uint32_t>(n);
+    lib.neighbour_header.threshold_m = static_cast<float>(o.neighbour_threshold_m);
+    lib.seconds_neighbours = seconds_since(t0);
 }
 
 bool build_library(const std::vector<std::string>& mocap_files, const library_build_options& o, built_library& out,
@@ -223,6 +352,7 @@ bool build_library(const std::vector<std::string>& mocap_files, const library_bu
     h.render_height_px = static_cast<float>(o.render_height_px);
     h.prune_threshold_m = static_cast<float>(o.prune_threshold_m);
     h.shape = static_cast<std::uint32_t>(o.shape);
+    build_pose_neighbours(out, o);
     return true;
 }
 
@@ -265,6 +395,10 @@ std::vector<unsigned char> serialize_library(const built_library& lib, const lib
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.6g", o.prune_threshold_m);
     meta += buf;
+    meta += ", \"neighbours\": " + std::to_string(lib.neighbour_header.max_neighbours);
+    std::snprintf(buf, sizeof buf, "%.6g", double(lib.neighbour_header.threshold_m));
+    meta += ", \"neighbour_threshold_m\": ";
+    meta += buf;
     meta += ", \"azimuth_count\": " + std::to_string(o.azimuth_count) + ", \"elevations_deg\": [";
     for (std::size_t i = 0; i < o.elevations_deg.size(); ++i) {
         std::snprintf(buf, sizeof buf, "%s%.6g", i ? ", " : "", o.elevations_deg[i]);
@@ -273,8 +407,8 @@ std::vector<unsigned char> serialize_library(const built_library& lib, const lib
     std::snprintf(buf, sizeof buf, "%.6g", o.render_height_px);
     meta += "], \"build_seconds\": {";
     char times[256];
-    std::snprintf(times, sizeof times, "\"reading\": %.3f, \"pruning\": %.3f, \"rendering\": %.3f, \"threads\": %u}",
-                  lib.seconds_reading, lib.seconds_pruning, lib.seconds_rendering, lib.threads_used);
+    std::snprintf(times, sizeof times, "\"reading\": %.3f, \"pruning\": %.3f, \"rendering\": %.3f, \"neighbours\": %.3f, \"threads\": %u}",
+                  lib.seconds_reading, lib.seconds_pruning, lib.seconds_rendering, lib.seconds_neighbours, lib.threads_used);
     meta += times;
     meta += ", \"render_height_px\": ";
     meta += buf;
@@ -292,6 +426,13 @@ std::vector<unsigned char> serialize_library(const built_library& lib, const lib
     b.add_array<silo::view_direction>(silo::tag_view_directions, lib.directions);
     b.add_array<silo::silhouette_descriptor>(silo::tag_views, lib.views);
     b.add_section(silo::tag_metadata, {reinterpret_cast<const unsigned char*>(meta.data()), meta.size()});
+    if (lib.neighbour_header.max_neighbours && lib.neighbour_header.pose_count == lib.poses.size()) {
+        std::vector<unsigned char> nb(sizeof(silo::pose_neighbour_header) + lib.neighbour_rows.size() * sizeof(std::uint32_t));
+        std::memcpy(nb.data(), &lib.neighbour_header, sizeof lib.neighbour_header);
+        if (!lib.neighbour_rows.empty())
+            std::memcpy(nb.data() + sizeof lib.neighbour_header, lib.neighbour_rows.data(), lib.neighbour_rows.size() * sizeof(std::uint32_t));
+        b.add_section(silo::tag_pose_neighbours, nb, lib.neighbour_header.pose_count, 0);
+    }
     return b.serialize();
 }
 

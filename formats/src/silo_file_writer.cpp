@@ -135,4 +135,9 @@ std::string describe(const silo_file_error& e, const std::string& file) {
     return file + ": byte " + std::to_string(e.offset) + ": " + e.message;
 }
 
+std::string describe(const library_error& e, const std::string& file) {
+    if (e.offset == 0) return file + ": " + e.message;
+    return file + ": byte " + std::to_string(e.offset) + ": " + e.message;
+}
+
 } // namespace silo::io

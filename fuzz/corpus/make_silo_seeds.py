@@ -104,6 +104,17 @@ def variants(d):
         extreme[base:base + 128] = b"\xff" * 128 if v % 2 else b"\x00" * 128
         extreme[base + 128:base + 240] = b"\x80" * 112 if v % 2 else b"\x7f" * 112
     write("extreme_descriptors.silo", fix_crcs(extreme))
+    # Neighbour table (NBRS): 16-byte header, then pose_count rows of (1 + K) u32.
+    nb = section(d, b"NBRS")
+    k, = struct.unpack_from("<I", d, nb["offset"])
+    poses, = struct.unpack_from("<I", d, nb["offset"] + 4)
+    row0 = nb["offset"] + 16
+    past = bytearray(d)
+    struct.pack_into("<II", past, row0, 1, poses)  # one neighbour, index == pose_count
+    write("invalid_nbrs_index_past_pose_count.silo", fix_crcs(past))
+    over = bytearray(d)
+    struct.pack_into("<I", over, row0, k + 1)
+    write("invalid_nbrs_count_over_k.silo", fix_crcs(over))
     # Valid: the smallest container, no sections at all.
     empty = bytearray(HEADER)
     empty[0:8] = b"\x89SILO\r\n\x1a"
@@ -122,4 +133,7 @@ if __name__ == "__main__":
           ["data/mocap/asf-amc/09/09_06.amc", "--azimuths", "3", "--elevations", "0,20", "--threshold", "250"])
     build(pack, "walk_02_01_8az.silo",
           ["data/mocap/bvh/cgspeed-mb/02_01.bvh", "--azimuths", "8", "--threshold", "120"])
+    # As the files written before the NBRS section existed: a library without one still loads.
+    build(pack, "walk_02_01_2az_no_nbrs.silo",
+          ["data/mocap/bvh/cgspeed-mb/02_01.bvh", "--azimuths", "2", "--threshold", "300", "--neighbours", "0"])
     variants(small)

@@ -974,7 +974,7 @@ int main(int argc, char** argv) {
         if (const silo::silo_file_error e = silo::silo_file_view::open(c.library_file.data(), c.library_file.size(), file))
             return silo::cli::fail(tool, silo::io::describe(e, c.opt.library));
         if (const silo::library_error e = silo::pose_library_view::open(file, c.library))
-            return silo::cli::fail(tool, c.opt.library + ": " + e.message);
+            return silo::cli::fail(tool, silo::io::describe(e, c.opt.library));
     }
     run_output o;
     double loads[1] = {0};

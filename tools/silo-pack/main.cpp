@@ -36,6 +36,10 @@ void print_help() {
         "  --elevations LIST    comma-separated elevations in degrees (default 0)\n"
         "  --height PX          height of the standard figure in the renders (default 128)\n"
         "  --shape S            normal, thin or heavy (default normal)\n"
+        "  --neighbours K       store each pose's K nearest other poses (NBRS table, for silo-track\n"
+        "                       --restricted; default 16, 0 = none, at most 256)\n"
+        "  --neighbour-threshold MM  only poses within MM millimetres RMS over the 20 body points\n"
+        "                       (yaw removed, pelvis at the origin; default 100)\n"
         "  --threads N          worker threads (default: all cores)\n"
         "  --asf SKEL.asf       skeleton for AMC files that have none beside them\n"
         "  --quiet              no progress bar or summary\n"
@@ -55,7 +59,7 @@ int inspect(const std::string& path) {
         return silo::cli::fail(tool, silo::io::describe(e, path));
     silo::pose_library_view lib;
     if (const silo::library_error e = silo::pose_library_view::open(file, lib))
-        return silo::cli::fail(tool, path + ": " + e.message);
+        return silo::cli::fail(tool, silo::io::describe(e, path));
     const auto& h = lib.header();
     std::string s = "{\"file\": ";
     silo::cli::append_json_string(s, path);
@@ -71,6 +75,21 @@ int inspect(const std::string& path) {
     silo::cli::append_double(s, h.render_height_px, 6);
     s += ", \"prune_threshold_mm\": ";
     silo::cli::append_double(s, h.prune_threshold_m * 1000.0, 6);
+    if (!lib.neighbours().empty()) {
+        const auto& nb = lib.neighbours();
+        std::size_t total = 0, full = 0, none = 0;
+        for (std::size_t p = 0; p < h.pose_count; ++p) {
+            const std::size_t c = nb.of(p).size();
+            total += c;
+            full += c == nb.max_neighbours();
+            none += c == 0;
+        }
+        s += ", \"neighbours\": {\"max\": " + std::to_string(nb.max_neighbours()) + ", \"threshold_mm\": ";
+        silo::cli::append_double(s, nb.threshold_m() * 1000.0, 6);
+        s += ", \"mean\": ";
+        silo::cli::append_double(s, h.pose_count ? double(total) / h.pose_count : 0.0, 6);
+        s += ", \"poses_full\": " + std::to_string(full) + ", \"poses_without\": " + std::to_string(none) + "}";
+    }
     s += ", \"sections\": [";
     for (std::uint32_t i = 0; i < file.section_count(); ++i) {
         const silo::silo_section sec = file.section(i);
@@ -134,6 +153,15 @@ int main(int argc, char** argv) {
             double h;
             if (!number(h) || h < 16 || h > 2048) return silo::cli::usage_error(tool, "--height needs 16..2048 pixels");
             o.render_height_px = h;
+        } else if (a == "--neighbours") {
+            double n;
+            if (!number(n) || n < 0 || n > silo::pose_neighbours_capacity || n != std::floor(n))
+                return silo::cli::usage_error(tool, "--neighbours needs 0..256");
+            o.neighbours = unsigned(n);
+        } else if (a == "--neighbour-threshold") {
+            double mm;
+            if (!number(mm) || mm < 0 || mm > 10000) return silo::cli::usage_error(tool, "--neighbour-threshold needs 0..10000 mm");
+            o.neighbour_threshold_m = mm / 1000.0;
         } else if (a == "--threads") {
             double n;
             if (!number(n) || n < 0 || n > 1024) return silo::cli::usage_error(tool, "--threads needs 0..1024");
@@ -236,8 +264,16 @@ int main(int argc, char** argv) {
         if (lib.clipped_views || lib.empty_views)
             std::fprintf(stderr, "%s: warning: %zu views touched the render border, %zu were empty\n", tool, lib.clipped_views,
                          lib.empty_views);
-        std::fprintf(stderr, "%s: %.2f s (reading %.2f, pruning %.2f, rendering %.2f)\n", tool, secs, lib.seconds_reading,
-                     lib.seconds_pruning, lib.seconds_rendering);
+        if (lib.neighbour_header.max_neighbours) {
+            std::size_t total = 0;
+            const std::size_t w = 1 + lib.neighbour_header.max_neighbours;
+            for (std::size_t p = 0; p < lib.poses.size(); ++p) total += lib.neighbour_rows[p * w];
+            std::fprintf(stderr, "%s: neighbour table: up to %u poses within %.0f mm RMS, %.1f on average\n", tool,
+                         lib.neighbour_header.max_neighbours, o.neighbour_threshold_m * 1000,
+                         lib.poses.empty() ? 0.0 : double(total) / double(lib.poses.size()));
+        }
+        std::fprintf(stderr, "%s: %.2f s (reading %.2f, pruning %.2f, rendering %.2f, neighbours %.3f; %u threads)\n", tool, secs,
+                     lib.seconds_reading, lib.seconds_pruning, lib.seconds_rendering, lib.seconds_neighbours, lib.threads_used);
     }
     return 0;
 }

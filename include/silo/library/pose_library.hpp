@@ -8,12 +8,15 @@
 //     VDIR  A*E view_direction        azimuth, elevation of each view of a pose
 //     VIEW  P*A*E silhouette_descriptor  pose-major: view v shows pose v / (A*E)
 //     META  JSON text                 human-readable provenance (not needed to track)
+//     NBRS  optional                  nearest poses of each pose (pose_neighbours.hpp);
+//                                     files without it load, with an empty table
 // Input -> output: a validated silo_file_view -> a view over its records.
 // Memory: none; the spans point into the mapped file.
 // Errors: library_error {status, message}; nothing is read before the checks.
 #pragma once
 
 #include "silo/features/silhouette_descriptor.hpp"
+#include "silo/library/pose_neighbours.hpp"
 #include "silo/library/silo_file.hpp"
 
 #include <cmath>
@@ -61,11 +64,12 @@ struct view_direction {
 };
 static_assert(sizeof(view_direction) == 8);
 
-enum class library_status : std::uint8_t { ok = 0, missing_section, bad_header, count_mismatch, bad_record };
+enum class library_status : std::uint8_t { ok = 0, missing_section, bad_header, count_mismatch, bad_record, bad_neighbours };
 
 struct library_error {
     library_status status = library_status::ok;
     const char* message = "ok";
+    std::uint64_t offset = 0; ///< file byte offset of the bad field, when known (0 otherwise)
     explicit operator bool() const noexcept { return status != library_status::ok; }
 };
 
@@ -102,7 +106,13 @@ public:
         for (const view_direction& vd : dirs)
             if (!std::isfinite(vd.azimuth) || !std::isfinite(vd.elevation))
                 return {library_status::bad_record, "view direction is not finite"};
+        pose_neighbour_table nbrs;
+        if (const silo_section n = file.find(tag_pose_neighbours)) {
+            if (const pose_neighbour_error e = pose_neighbour_table::open(n, hd.pose_count, nbrs))
+                return {library_status::bad_neighbours, e.message, n.offset + e.offset};
+        }
         out.header_ = &hd;
+        out.neighbours_ = nbrs;
         out.poses_ = poses;
         out.directions_ = dirs;
         out.views_ = views;
@@ -117,6 +127,8 @@ public:
     std::span<const view_direction> directions() const noexcept { return directions_; }
     std::span<const silhouette_descriptor> views() const noexcept { return views_; }
     std::string_view metadata() const noexcept { return metadata_; }
+    /// Nearest poses of each pose; empty() when the file has no NBRS section.
+    const pose_neighbour_table& neighbours() const noexcept { return neighbours_; }
 
     std::uint32_t views_per_pose() const noexcept { return header_ ? header_->views_per_pose : 0; }
     /// Pose shown by view v, and the view's direction.
@@ -129,6 +141,7 @@ private:
     std::span<const view_direction> directions_;
     std::span<const silhouette_descriptor> views_;
     std::string_view metadata_;
+    pose_neighbour_table neighbours_;
 };
 
 } // namespace silo

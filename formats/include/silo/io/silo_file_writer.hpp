@@ -11,6 +11,7 @@
 // mapped_file maps a file read-only (mmap) so the core can use it in place.
 #pragma once
 
+#include "silo/library/pose_library.hpp"
 #include "silo/library/silo_file.hpp"
 
 #include <cstddef>
@@ -90,5 +91,8 @@ private:
 
 /// Human-readable description of a validation failure: "LIB.silo: byte 1234: section checksum mismatch".
 std::string describe(const silo_file_error& e, const std::string& file);
+/// The same for a library check: "LIB.silo: byte 1234: NBRS neighbour index is past pose_count"
+/// (no byte when the check has no single offending field).
+std::string describe(const library_error& e, const std::string& file);
 
 } // namespace silo::io
