@@ -15,7 +15,11 @@
 //     taken from the input and border chamfer over a 256 x 256 grid filled
 //     from the input.  Every score must be within its documented maximum
 //     (128 x 255 and 56 x 255), a view scored against its own turning trace
-//     must score 0, and an all-255 grid must give exactly 56 x 255.
+//     must score 0, and an all-255 grid must give exactly 56 x 255;
+//   * if the library has a neighbour table (NBRS), every row holds at most K
+//     indices, each below pose_count and not the row's own pose, and pool A of
+//     the restricted search (restricted_lookup.hpp), seeded with views taken
+//     from the input, is a set of ascending in-range view runs.
 // Memory: the input's size, twice over for the written copy; fixed buffers
 //   for the scores.
 // Build: see fuzz_bvh.cpp (replay main by default, libFuzzer with
@@ -24,6 +28,7 @@
 
 #include "silo/io/silo_file_writer.hpp"
 #include "silo/library/pose_library.hpp"
+#include "silo/library/restricted_lookup.hpp"
 #include "silo/library/scan_kernels.hpp"
 #include "silo/library/silo_file.hpp"
 
@@ -129,6 +134,44 @@ void scan_library(const silo::pose_library_view& lib, const std::uint8_t* data, 
     }
 }
 
+void check_neighbours(const silo::pose_library_view& lib, const std::uint8_t* data, std::size_t size) {
+    const silo::pose_neighbour_table& t = lib.neighbours();
+    if (t.empty()) return;
+    const std::uint32_t poses = lib.header().pose_count;
+    if (t.pose_count() != poses) fail("NBRS pose_count differs from the library's");
+    for (std::size_t p = 0; p < poses; ++p) {
+        const auto row = t.of(p);
+        if (row.size() > t.max_neighbours()) fail("NBRS row over max_neighbours", p);
+        for (const std::uint32_t q : row)
+            if (q >= poses || q == p) fail("NBRS index out of range or self", p);
+    }
+    // Pool A from a few seeds (views named by the input's bytes), into a buffer sized by the contract.
+    silo::restricted_lookup_options ro;
+    ro.enabled = true;
+    ro.azimuth_steps = 1 + data[size / 3] % 3;
+    constexpr std::size_t seeds_n = 8;
+    std::vector<std::byte> storage(silo::restricted_lookup_storage_bytes(lib.views().size(), seeds_n, t.max_neighbours(), ro));
+    silo::restricted_lookup rl;
+    if (!rl.init(lib, seeds_n, storage, ro)) fail("restricted_lookup::init refused a valid library");
+    std::uint32_t seeds[seeds_n];
+    for (std::size_t i = 0; i < seeds_n; ++i) {
+        std::uint32_t v = 0;
+        for (std::size_t b = 0; b < 4; ++b) v = (v << 8) | data[(i * 4 + b) * 2654435761u % size];
+        seeds[i] = static_cast<std::uint32_t>(v % (lib.views().size() + 2)); // sometimes past the end: ignored
+    }
+    for (int rep = 0; rep < 2; ++rep) { // twice: the marks must have been cleared
+        const auto pool = rl.pool_of({seeds, seeds_n});
+        std::uint64_t end = 0, total = 0;
+        for (const silo::view_range& r : pool) {
+            if (r.count == 0 || r.first < end) fail("pool A runs not ascending or empty");
+            end = std::uint64_t(r.first) + r.count;
+            if (end > lib.views().size()) fail("pool A run past the last view");
+            total += r.count;
+        }
+        if (total != rl.last_pool_views()) fail("pool A view count differs from its runs");
+    }
+}
+
 // A mutated file almost always fails a CRC first; recomputing the CRCs (sections, table,
 // header, in that order, wherever they lie inside the input) lets the mutation reach the
 // later checks, the library and the scan.  False when the layout is too broken to try.
@@ -208,6 +251,7 @@ void run_one(const unsigned char* bytes, std::size_t size, const std::uint8_t* d
     silo::pose_library_view lib2;
     if (silo::pose_library_view::open(file2, lib2)) fail("original library accepted, written one rejected");
     scan_library(lib, data, size);
+    check_neighbours(lib, data, size);
 }
 
 } // namespace

@@ -63,7 +63,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 #endif
 
-TEST_CASE("no allocation: 300 frames through the per-frame tracking path, then smoothing, allocate nothing") {
+TEST_CASE("no allocation: 300 frames through the per-frame tracking path (linear and restricted lookup), then smoothing, allocate nothing") {
     if (SILO_NO_ALLOC_TEST_SKIPPED) {
         MESSAGE("skipped under AddressSanitizer (it owns operator new); the gcc builds run this case");
         return;
@@ -104,12 +104,17 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path, then s
     masks.push_back(std::vector<std::uint8_t>(std::size_t(w) * h, 255)); // all foreground
 
     const std::size_t frames = 300;
-    for (const bool second_order : {false, true}) {
+    REQUIRE_FALSE(lib.neighbours().empty()); // the restricted run below uses the table
+    for (const int mode : {0, 1, 2, 3}) {
+        const bool second_order = mode == 1, restricted = mode >= 2;
         CAPTURE(second_order);
+        CAPTURE(restricted);
         using tracker_t = silo::tracker<64>;
         silo::tracker_options o;
         o.lookup.hits = o.lookup.min_hits = 30;
         o.second_order = second_order;
+        o.restricted.enabled = restricted;
+        o.restricted.full_scan_every = mode == 3 ? 0 : 7; // mode 3: pool B only to start and recover
         std::vector<std::byte> storage(tracker_t::storage_bytes(w, h, lib.views().size(), frames, o));
         auto trk = std::make_unique<tracker_t>();
         REQUIRE(trk->init(lib, dims, w, h, frames, storage, o) == silo::tracker_status::ok);
@@ -120,10 +125,12 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path, then s
         allocations = 0;
         Eigen::internal::set_is_malloc_allowed(false);
         counting = true;
-        std::size_t skipped = 0;
+        std::size_t skipped = 0, pool_a = 0;
         for (std::size_t f = 0; f < frames; ++f) {
             const auto& m = masks[f % masks.size()];
-            skipped += trk->push({m.data(), w, h}).status == silo::tracker_status::skipped;
+            const auto rep = trk->push({m.data(), w, h});
+            skipped += rep.status == silo::tracker_status::skipped;
+            pool_a += rep.status == silo::tracker_status::ok && !rep.full_scan;
         }
         const std::size_t decoded = trk->decode(path);
         for (std::size_t f = 0; f < frames; ++f)
@@ -140,6 +147,8 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path, then s
         CHECK(decoded == frames);
         CHECK(ss == silo::spline_status::ok);
         CHECK(skipped >= frames / masks.size()); // the empty frames were skipped
+        if (restricted) CHECK(pool_a > frames / 2); // most frames searched pool A only
+        else CHECK(pool_a == 0);
         MESSAGE("tracker working memory, 320x240, window " << frames << " frames, " << lib.views().size()
                 << " views, second order " << second_order << ": " << storage.size() << " bytes ("
                 << tracker_t::storage_bytes(w, h, 0, 16, o) << " for a 16-frame online window, excluding the 4 bytes "

@@ -62,6 +62,9 @@ void print_help() {
         "  --second-order      chain with the change of velocity too (Delta(2), pairs of candidates as states;\n"
         "                      resolves legs crossing in side views; about K times slower, so --hits 30 suits it)\n"
         "  --lambda2 L         weight of the velocity-change term (default 1)\n"
+        "  --restricted        search only near the last frame's hits (the library's neighbour table, paper Fig. 5),\n"
+        "                      with a whole-library scan every --full-every frames and when the match turns poor\n"
+        "  --full-every N      with --restricted: whole-library scan every N frames (default 10, 0 = only to recover)\n"
         "  --no-smooth         write the chained poses without spline smoothing\n"
         "  --refine            refine the smoothed track against the masks (paper §2.4, Eq. 6): Nelder-Mead\n"
         "                      over each spline block's offsets and rates of the side-visible joints; slow\n"
@@ -143,6 +146,11 @@ int main(int argc, char** argv) {
             topt.lambda2 = float(x);
         } else if (a == "--no-jumps") {
             topt.kinetic_jumps = false;
+        } else if (a == "--restricted") {
+            topt.restricted.enabled = true;
+        } else if (a == "--full-every") {
+            if (!num(x, 0, 1e6) || x != std::floor(x)) return silo::cli::usage_error(tool, "--full-every needs N >= 0 frames");
+            topt.restricted.full_scan_every = std::uint32_t(x);
         } else if (a == "--no-smooth") {
             smooth = false;
         } else if (a == "--study-convergence") {
@@ -202,7 +210,7 @@ int main(int argc, char** argv) {
         return silo::cli::fail(tool, silo::io::describe(e, lib_path));
     silo::pose_library_view lib;
     if (const silo::library_error e = silo::pose_library_view::open(file, lib))
-        return silo::cli::fail(tool, lib_path + ": " + e.message);
+        return silo::cli::fail(tool, silo::io::describe(e, lib_path));
 
     // Frames: the images of the folder, by name.
     std::error_code ec;
@@ -230,6 +238,9 @@ int main(int argc, char** argv) {
     auto trk = std::make_unique<tracker_t>();
     if (const auto s = trk->init(lib, dims, width, height, n, {storage.get(), bytes}, topt); s != silo::tracker_status::ok)
         return silo::cli::fail(tool, std::string("cannot start the tracker: ") + silo::to_string(s));
+    if (topt.restricted.enabled && lib.neighbours().empty() && !quiet)
+        std::fprintf(stderr, "%s: warning: %s has no neighbour table (silo-pack --neighbours): --restricted searches only "
+                             "the last frame's poses\n", tool, lib_path.c_str());
 
     std::vector<frame_log> log(n);
     std::vector<std::uint8_t> mask(std::size_t(width) * height);
@@ -520,7 +531,10 @@ int main(int argc, char** argv) {
     rep += std::string(", \"smooth\": ") + (smooth ? "true" : "false") + ", \"block\": " + std::to_string(sopt.block_length) +
            ", \"overlap\": " + std::to_string(sopt.overlap) + ", \"oracle\": " + (oracle_path.empty() ? "false" : "true") +
            ", \"refine\": " + (refine ? "true" : "false") + ", \"refine_evaluations\": " +
-           std::to_string(ropt.search.max_evaluations) + "}";
+           std::to_string(ropt.search.max_evaluations) +
+           ", \"restricted\": " + (topt.restricted.enabled ? "true" : "false") +
+           ", \"full_scan_every\": " + std::to_string(topt.restricted.full_scan_every) +
+           ", \"library_neighbours\": " + std::to_string(lib.neighbours().max_neighbours()) + "}";
     if (refine) {
         rep += ",\n \"refinement\": {\"blocks\": " + std::to_string(refine_rep.blocks) +
                ", \"evaluations\": " + std::to_string(refine_rep.evaluations) + ", \"mean_zeta_before\": ";
@@ -562,12 +576,18 @@ int main(int argc, char** argv) {
     for (double v : iou) mean_iou += v / double(n);
     rep += "}, \"mean_iou\": ";
     silo::cli::append_double(rep, mean_iou, 6);
+    double examined = 0;
+    for (const auto& l : log) examined += double(l.report.examined);
+    rep += ", \"mean_examined_fraction\": ";
+    silo::cli::append_double(rep, n && !lib.views().empty() ? examined / double(n) / double(lib.views().size()) : 0.0, 6);
     rep += ",\n \"per_frame\": [\n";
     for (std::size_t f = 0; f < n; ++f) {
         const auto& l = log[f];
         rep += f ? ",\n  {\"index\": " : "  {\"index\": ";
         rep += std::to_string(f) + ", \"status\": \"" + (l.report.status == silo::tracker_status::ok ? "ok" : "skipped") + "\"";
         rep += ", \"hits\": " + std::to_string(l.report.hits) + ", \"candidates\": " + std::to_string(l.report.candidates);
+        rep += ", \"examined\": " + std::to_string(l.report.examined) +
+               ", \"full_scan\": " + (l.report.full_scan ? "true" : "false");
         rep += ", \"chosen\": " + std::to_string(l.state) + ", \"zeta\": ";
         silo::cli::append_double(rep, l.zeta, 6);
         rep += ", \"best_zeta\": ";

@@ -5,7 +5,8 @@
 //   it will ever use from one caller span (tracker_storage_bytes tells how
 //   big), so push() - called once per frame - allocates nothing:
 //     mask -> observe_silhouette (descriptor + chamfer grid)
-//          -> lookup_scan (k hits by rank sum, whole library)
+//          -> lookup (k hits by rank sum): the whole library, or with
+//             options.restricted near the last frame's hits (restricted_lookup.hpp)
 //          -> candidates: every hit laid onto the observed box, plus its
 //             kinetic jump (Fig. 4), each with zeta (Eq. 3, pixels)
 //          -> Viterbi push with transition lambda * Delta(1) / gap (Eq. 2, 4).
@@ -22,6 +23,7 @@
 #include "silo/body/body_dimensions.hpp"
 #include "silo/library/lookup.hpp"
 #include "silo/library/pose_library.hpp"
+#include "silo/library/restricted_lookup.hpp"
 #include "silo/track/second_order_viterbi.hpp"
 #include "silo/track/spline_smooth.hpp"
 #include "silo/track/track_candidate.hpp"
@@ -42,6 +44,7 @@ struct tracker_options {
     bool second_order = false;  ///< chain with Delta(2) (pairs of candidates as states, §2.3 Eq. 5; batch only)
     float lambda2 = 1.0f;       ///< weight of Delta(2) when second_order
     int min_height_px = 12;     ///< a silhouette shorter than this is a failed segmentation: the frame is skipped
+    restricted_lookup_options restricted{}; ///< search near the last frame's hits (pool A) with full scans (pool B) now and then
 };
 
 enum class tracker_status : std::uint8_t { ok = 0, skipped, storage_too_small, bad_library, bad_frame, capacity_exceeded };
@@ -64,6 +67,8 @@ struct tracker_frame_report {
     std::uint32_t hits = 0;       ///< library hits
     std::uint32_t candidates = 0; ///< candidates given to the chain
     float best_zeta = 0;          ///< smallest zeta among them (pixels)
+    std::uint32_t examined = 0;   ///< library views scored by the lookup
+    bool full_scan = false;       ///< the lookup scanned the whole library
     silhouette_frame frame{};     ///< observed bounding box (pixels)
 };
 
@@ -75,14 +80,16 @@ public:
     using chain2 = second_order_viterbi<MaxCandidates>;
     using frame_record2 = typename chain2::frame_record;
 
-    /// Bytes init() needs for w x h frames, a library of `views` views and a window of `window` frames.
+    /// Bytes init() needs for w x h frames, a library of `views` views and a window of `window` frames
+    /// (with o.restricted: for a neighbour table of up to pose_neighbours_capacity slots).
     static constexpr std::size_t storage_bytes(int w, int h, std::size_t views, std::size_t window,
                                                const tracker_options& o = {}) noexcept {
         const std::size_t k = std::min(o.lookup.hits, MaxCandidates);
-        return 64 * 10 + observe_workspace_bytes(w, h) + lookup_workspace_bytes(views) + sizeof(observed_silhouette) +
+        return 64 * 11 + observe_workspace_bytes(w, h) + lookup_workspace_bytes(views) + sizeof(observed_silhouette) +
                k * sizeof(lookup_hit) + window * (sizeof(frame_record) + MaxCandidates * sizeof(track_candidate)) +
                (o.second_order ? window * sizeof(frame_record2) + sizeof(chain2) : 0) +
-               3 * MaxCandidates * sizeof(part_motion_state);
+               3 * MaxCandidates * sizeof(part_motion_state) +
+               restricted_lookup_storage_bytes(views, k, o.restricted.enabled ? pose_neighbours_capacity : 0, o.restricted);
     }
 
     /// Set up.  @param[in] window  frames of candidates kept (batch: the clip length; online: delay + 1)
@@ -122,6 +129,9 @@ public:
             chain2_ = new (take(sizeof(chain2))) chain2(std::span<frame_record2>(recs2, window));
         }
         if (p > end) return tracker_status::storage_too_small;
+        const std::size_t search_bytes = restricted_lookup_storage_bytes(lib.views().size(), k_, lib.neighbours().max_neighbours(), o.restricted);
+        std::byte* const search_at = take(search_bytes);
+        if (p > end || !search_.init(lib, k_, {search_at, search_bytes}, o.restricted)) return tracker_status::storage_too_small;
         chain_ = chain(std::span<frame_record>(recs, window));
         frames_ = 0;
         cur_ = 0;
@@ -143,6 +153,7 @@ public:
         r.frame = obs_->frame;
         track_candidate* c = cands_ + (frames_ % window_) * MaxCandidates;
         if (ds != describe_status::ok || obs_->frame.height < opt_.min_height_px) {
+            search_.lose_track();
             chain_.push_skip();
             if (chain2_) chain2_->push_skip();
             ++frames_;
@@ -152,7 +163,10 @@ public:
         lookup_options lo = opt_.lookup;
         lo.hits = k_;
         lo.min_hits = std::min(lo.min_hits, k_);
-        const std::size_t nh = lookup_scan(*obs_, lib_.views(), lookup_ws_, hits_, lo);
+        restricted_lookup_report rr;
+        const std::size_t nh = search_.search(*obs_, lookup_ws_, hits_, lo, &rr);
+        r.examined = rr.examined;
+        r.full_scan = rr.full_scan;
         std::size_t n = 0;
         float unary[MaxCandidates];
         part_motion_state* st = states_[cur_ % 3];
@@ -171,6 +185,7 @@ public:
             }
         }
         if (n == 0) {
+            search_.lose_track();
             chain_.push_skip();
             if (chain2_) chain2_->push_skip();
             ++frames_;
@@ -237,6 +252,7 @@ private:
     track_candidate* cands_ = nullptr;
     part_motion_state* states_[3] = {nullptr, nullptr, nullptr};
     chain2* chain2_ = nullptr;
+    restricted_lookup search_{};
     int cur_ = 0;
     chain chain_{std::span<frame_record>{}};
 };
