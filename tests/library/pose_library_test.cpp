@@ -54,7 +54,9 @@ TEST_CASE("library: a built library has consistent counts and opens in place") {
     CHECK(lib.pose_of_view(17) == 2);
     CHECK(lib.direction_of_view(17).azimuth == doctest::Approx(2 * 3.14159265 / 8));
     CHECK(lib.metadata().find("09_06.amc") != std::string_view::npos);
-    CHECK(double(s.bytes.size()) / double(lib.views().size()) < 256.0 + 4096.0 / double(lib.views().size()));
+    // The NBRS rows add (1 + K) x 4 bytes per pose, shared by its 8 views.
+    const double per_pose = 4.0 * (1 + s.options.neighbours);
+    CHECK(double(s.bytes.size()) / double(lib.views().size()) < 256.0 + per_pose / 8.0 + 4096.0 / double(lib.views().size()));
     for (const auto& p : lib.poses()) CHECK(p.parameters[0] == 0.0f); // yaw removed
 }
 

@@ -26,7 +26,7 @@ TEST_CASE("bench: silo-bench --quick --stage scan --json reports the scan and th
         MESSAGE("silo-bench not built: skipping");
         return;
     }
-    const auto r = run_bench("--quick --stage scan,track --max-views 2000 --json");
+    const auto r = run_bench("--quick --stage scan,refine,track --max-views 2000 --json");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     const auto j = nlohmann::json::parse(r.output, nullptr, false);
     REQUIRE_MESSAGE(!j.is_discarded(), r.output);
@@ -35,7 +35,7 @@ TEST_CASE("bench: silo-bench --quick --stage scan --json reports the scan and th
     CHECK(j["machine"]["scan_isa"].is_string());
     CHECK(j["peak_rss_bytes"].get<double>() > 0);
     REQUIRE(j["stages"].is_array());
-    REQUIRE(j["stages"].size() == 2); // only the stages asked for, in table order
+    REQUIRE(j["stages"].size() == 3); // only the stages asked for, in table order
     const auto& scan = j["stages"][0];
     CHECK(scan["name"] == "scan");
     CHECK(scan["status"] == "ok");
@@ -53,8 +53,12 @@ TEST_CASE("bench: silo-bench --quick --stage scan --json reports the scan and th
     REQUIRE(table["rows"].size() == 1);
     CHECK(table["rows"][0][0].get<double>() == 2000);
     // The extension point: a planned stage without a function yet is reported, not dropped.
+    CHECK(j["stages"][2]["name"] == "refine");
+    CHECK(j["stages"][2]["status"] == "missing");
+    // A stage that needs a library says so instead of failing.
     CHECK(j["stages"][1]["name"] == "track");
-    CHECK(j["stages"][1]["status"] == "missing");
+    CHECK(j["stages"][1]["status"] == "skipped");
+    CHECK(j["stages"][1]["note"].get<std::string>().find("--library") != std::string::npos);
 }
 
 TEST_CASE("bench: silo-bench refuses an unknown stage and lists the stages") {
@@ -67,6 +71,6 @@ TEST_CASE("bench: silo-bench refuses an unknown stage and lists the stages") {
     CHECK(bad.output.find("unknown stage 'nosuch'") != std::string::npos);
     const auto list = run_bench("--list");
     CHECK(list.exit_code == 0);
-    for (const char* s : {"bandwidth", "segment", "distance", "describe", "scan", "viterbi", "smooth", "track", "refine"})
+    for (const char* s : {"bandwidth", "segment", "distance", "describe", "scan", "viterbi", "smooth", "restricted", "track", "refine"})
         CHECK(list.output.find(s) != std::string::npos);
 }

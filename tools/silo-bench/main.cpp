@@ -4,11 +4,11 @@
 //
 //   silo-bench [--library LIB.silo] [--data DIR] [--stage NAME[,NAME]] [--quick] [--json]
 //
-// Adding a stage (e.g. `track` end-to-end, `refine`): write a function
+// Adding a stage (e.g. `refine`): write a function
 //   void stage_NAME(context& c, stage_report& r)
 // that fills r.metrics (and r.table if it has one), and point its row of
-// stage_table() at it.  The row already exists for track and refine, with no
-// function yet, so they show as "missing" in every report until then.
+// stage_table() at it.  The row already exists for refine, with no
+// function yet, so it shows as "missing" in every report until then.
 //
 // Timings are CPU time of this thread (CLOCK_THREAD_CPUTIME_ID), best of
 // several runs: "on one core", and a busy machine does not stretch them
@@ -25,7 +25,16 @@
 #include "silo/segment/background_model.hpp"
 #include "silo/segment/foreground.hpp"
 #include "silo/segment/online_background.hpp"
+#include "silo/body/body_model.hpp"
+#include "silo/body/body_shapes.hpp"
+#include "silo/body/ortho_camera.hpp"
+#include "silo/body/render_silhouette.hpp"
+#include "silo/io/mocap_file.hpp"
+#include "silo/io/mocap_landmarks.hpp"
+#include "silo/io/motion_retarget.hpp"
+#include "silo/library/restricted_lookup.hpp"
 #include "silo/track/spline_smooth.hpp"
+#include "silo/track/tracker.hpp"
 #include "silo/track/viterbi.hpp"
 
 #include <algorithm>
@@ -37,6 +46,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -620,6 +630,198 @@ void stage_smooth(context& c, stage_report& r) {
     r.note = "smooth_spline of 300 frames x 38 parameters (blocks of 11, overlap 5)";
 }
 
+// --- tracking a rendered clip: restricted search and end-to-end -------------------------
+
+// The held-out walk (not in data/mocap), as silo-render draws it with --in-place: every 4th frame
+// (120 -> 30 frames/s), side view (azimuth 90), figure 150 px tall, 320 x 240.
+constexpr const char* bench_clip = "data/eval/mocap/asf-amc/16/16_15.amc";
+
+bool render_clip(std::size_t frames, std::vector<std::vector<std::uint8_t>>& masks, std::string& why) {
+    silo::io::motion m;
+    if (const auto r = silo::io::read_mocap_file(bench_clip, m, {}); !r) {
+        why = r.description() + " (run from the repository root)";
+        return false;
+    }
+    silo::io::mocap_landmark_map map;
+    if (!silo::io::map_landmarks(m, map, why)) return false;
+    std::vector<silo::landmark_set> lms;
+    silo::io::motion_landmarks(m, map, lms);
+    std::vector<silo::pose_vector> poses;
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    silo::io::retarget_frames(dims, lms, poses);
+    std::vector<silo::pose_vector> clip;
+    for (std::size_t i = 0; i < poses.size() && clip.size() < frames; i += 4) clip.push_back(poses[i]);
+    if (clip.empty()) {
+        why = std::string(bench_clip) + ": no frames";
+        return false;
+    }
+    // In place (pelvis at the image centre): lookup and chaining see the silhouette's shape and box,
+    // not where it is, so the path does not change what is measured.
+    const double scale = 150.0 / dims.stature;
+    const double az = 90.0 * std::numbers::pi / 180.0;
+    masks.clear();
+    for (const silo::pose_vector& q : clip) {
+        silo::body_pose_frames fk;
+        silo::forward_kinematics(dims, q, fk);
+        std::array<silo::part_shape, silo::body_part_count> shapes;
+        silo::body_part_shapes(dims, fk, shapes, silo::body_shape::normal);
+        std::vector<std::uint8_t> mask(std::size_t(bench_w) * bench_h, 0);
+        silo::render_silhouette(shapes, silo::ortho_camera{az, 0.0, scale, bench_w / 2.0, bench_h / 2.0}, {mask.data(), bench_w, bench_h});
+        masks.push_back(std::move(mask));
+    }
+    return true;
+}
+
+bool clip_for_tracking(context& c, stage_report& r, std::vector<std::vector<std::uint8_t>>& masks) {
+    if (c.library.empty()) {
+        r.status = "skipped";
+        r.note = "needs --library (e.g. silo-pack data/mocap -o default.silo)";
+        return false;
+    }
+    std::string why;
+    if (!render_clip(c.opt.quick ? 30 : 100, masks, why)) {
+        r.status = "skipped";
+        r.note = why;
+        return false;
+    }
+    return true;
+}
+
+void stage_restricted(context& c, stage_report& r) {
+    std::vector<std::vector<std::uint8_t>> masks;
+    if (!clip_for_tracking(c, r, masks)) return;
+    const silo::pose_library_view& lib = c.library;
+    const std::size_t views = lib.views().size(), k = 50;
+    std::vector<std::byte> ows(silo::observe_workspace_bytes(bench_w, bench_h)), lws(silo::lookup_workspace_bytes(views));
+    auto obs = std::make_unique<silo::observed_silhouette>();
+    r.table_title = "per schedule (full_every: whole-library scan every N frames, 0 = only to start or recover)";
+    r.columns = {"full_every", "mean_examined_fraction", "pool_a_examined_fraction", "recall_mean", "recall_worst",
+                 "candidate_recall_mean", "full_scans", "pool_a_views_per_s"};
+    for (const std::uint32_t every : {10u, 0u}) {
+        silo::restricted_lookup_options ro;
+        ro.enabled = true;
+        ro.full_scan_every = every;
+        std::vector<std::byte> st(silo::restricted_lookup_storage_bytes(views, k, lib.neighbours().max_neighbours(), ro));
+        silo::restricted_lookup rl;
+        if (!rl.init(lib, k, st, ro)) {
+            r.status = "failed";
+            return;
+        }
+        double examined = 0, pool_a = 0, recall = 0, worst = 1, cand = 0, pool_a_seconds = 0, pool_a_scored = 0;
+        std::size_t frames = 0, a_frames = 0, full = 0, scored = 0;
+        std::vector<silo::lookup_hit> lin(k), res(k), prev;
+        for (const auto& m : masks) {
+            if (silo::observe_silhouette({m.data(), bench_w, bench_h}, ows, *obs) != silo::describe_status::ok) continue;
+            lin.resize(k);
+            lin.resize(silo::lookup_scan(*obs, lib.views(), lws, lin));
+            // Pool A's reach, before the search moves on: how many of the linear top 50 it holds.
+            if (!prev.empty()) {
+                std::vector<std::uint32_t> seeds;
+                for (const auto& h : prev) seeds.push_back(h.view);
+                silo::restricted_lookup probe;
+                std::vector<std::byte> pst(st.size());
+                probe.init(lib, k, pst, ro);
+                const auto pool = probe.pool_of(seeds);
+                std::size_t in = 0;
+                for (const auto& h : lin)
+                    in += std::any_of(pool.begin(), pool.end(), [&](const silo::view_range& v) { return h.view >= v.first && h.view < v.first + v.count; });
+                cand += dbl(in) / dbl(lin.size());
+            }
+            res.resize(k);
+            silo::restricted_lookup_report rep;
+            const double t0 = cpu_now();
+            res.resize(rl.search(*obs, lws, res, {}, &rep));
+            const double t = cpu_now() - t0;
+            prev = res;
+            examined += dbl(rep.examined) / dbl(views);
+            full += rep.full_scan;
+            if (!rep.full_scan) {
+                pool_a += dbl(rep.pool_a_views) / dbl(views);
+                pool_a_seconds += t;
+                pool_a_scored += dbl(rep.pool_a_views);
+                ++a_frames;
+            }
+            ++frames;
+            if (frames == 1) continue; // the first frame is a full scan by construction
+            std::size_t common = 0;
+            for (const auto& h : res)
+                common += std::any_of(lin.begin(), lin.end(), [&](const silo::lookup_hit& l) { return l.view == h.view; });
+            const double rc = dbl(common) / dbl(lin.size());
+            recall += rc;
+            worst = std::min(worst, rc);
+            ++scored;
+        }
+        if (scored == 0) {
+            r.status = "failed";
+            r.note = "no frame of the clip could be observed";
+            return;
+        }
+        r.rows.push_back({dbl(every), examined / dbl(frames), a_frames ? pool_a / dbl(a_frames) : 0.0, recall / dbl(scored), worst,
+                          cand / dbl(scored), dbl(full), pool_a_seconds > 0 ? pool_a_scored / pool_a_seconds : 0.0});
+        const std::string key = "full_every_" + std::to_string(every) + "_";
+        r.add(key + "examined_fraction", examined / dbl(frames), "");
+        r.add(key + "recall_mean", recall / dbl(scored), "");
+        r.add(key + "recall_worst", worst, "");
+        r.add(key + "candidate_recall_mean", cand / dbl(scored), "");
+    }
+    r.add("neighbours_k", lib.neighbours().max_neighbours(), "");
+    r.add("neighbour_threshold_mm", lib.neighbours().threshold_m() * 1000.0, "");
+    r.note = std::string(bench_clip) + " rendered in-process (as silo-render --in-place: side view, 150 px, 320 x 240, " + std::to_string(masks.size()) +
+             " frames); recall = |restricted top 50 & linear top 50| / 50 over frames 2.., candidate recall = share of the "
+             "linear top 50 inside pool A; azimuths +-1; poor-match recovery at 1.5x the running best chamfer" +
+             (lib.neighbours().empty() ? "; the library has NO neighbour table (pool A = the hit poses only)" : "");
+}
+
+void stage_track(context& c, stage_report& r) {
+    std::vector<std::vector<std::uint8_t>> masks;
+    if (!clip_for_tracking(c, r, masks)) return;
+    const silo::pose_library_view& lib = c.library;
+    const std::size_t n = masks.size(), d = silo::pose_parameter_count;
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    using tracker_t = silo::tracker<128>;
+    r.table_title = "tracker push + decode + smoothing per frame, masks in memory";
+    r.columns = {"second_order", "restricted", "hits", "frames_per_s", "ms_per_frame", "examined_fraction"};
+    for (const int mode : {0, 1, 2, 3}) {
+        silo::tracker_options o;
+        o.second_order = mode >= 2;
+        o.restricted.enabled = mode % 2 == 1;
+        if (o.second_order) o.lookup.hits = o.lookup.min_hits = 30; // silo-track's advice for --second-order
+        std::vector<std::byte> storage(tracker_t::storage_bytes(bench_w, bench_h, lib.views().size(), n, o));
+        auto trk = std::make_unique<tracker_t>();
+        std::vector<std::int32_t> path(n);
+        std::vector<double> raw(n * d), out(n * d), coeffs(silo::spline_coefficient_count(n, d));
+        double examined = 0;
+        bool ok = true;
+        const double s = best_seconds(
+            [&] {
+                ok = ok && trk->init(lib, dims, bench_w, bench_h, n, storage, o) == silo::tracker_status::ok;
+                examined = 0;
+                for (const auto& m : masks) examined += dbl(trk->push({m.data(), bench_w, bench_h}).examined);
+                ok = ok && trk->decode(path) == n;
+                for (std::size_t f = 0; f < n; ++f)
+                    if (path[f] != silo::viterbi_skipped) {
+                        const silo::pose_vector q = trk->pose(f, path[f]);
+                        for (std::size_t j = 0; j < d; ++j) raw[f * d + j] = q[int(j)];
+                    }
+                silo::fill_skipped_poses(path, raw);
+                ok = ok && silo::smooth_poses(raw, n, coeffs, out) == silo::spline_status::ok;
+            },
+            c.opt.quick ? 1 : 3, 0);
+        if (!ok) {
+            r.status = "failed";
+            return;
+        }
+        r.rows.push_back({dbl(o.second_order), dbl(o.restricted.enabled), dbl(o.lookup.hits), dbl(n) / s, 1e3 * s / dbl(n),
+                          examined / dbl(n) / dbl(lib.views().size())});
+        const std::string key = std::string(o.second_order ? "second_order" : "first_order") + (o.restricted.enabled ? "_restricted" : "");
+        r.add(key + "_fps", dbl(n) / s, "frames/s");
+    }
+    r.add("fps", r.rows[0][3], "frames/s");
+    r.note = std::string(bench_clip) + " rendered in-process (as silo-render --in-place: side view, 150 px, 320 x 240, " + std::to_string(n) +
+             " frames); refinement off; from masks (segmentation not included: see the segment stage); restricted: "
+             "pool B every 10 frames";
+}
+
 // --- OpenCV peers (bench/opencv_peers.py), attached to the segment and distance stages ----
 
 std::string shell_quote(const std::string& s) {
@@ -723,9 +925,9 @@ const std::vector<stage_def>& stage_table() {
         {"scan", "lookup scan kernels over 10^4..10^6 library views", stage_scan},
         {"viterbi", "Viterbi step, K = 100 candidates", stage_viterbi},
         {"smooth", "spline smoothing of the chosen poses", stage_smooth},
-        // End-to-end tracking (issue 8: 320 x 240 at >= 300 frames/s, refinement off) and pose
-        // refinement: write stage_track / stage_refine (lookup.hpp, tracker.hpp) and put them here.
-        {"track", "end-to-end tracking frames/s, refinement off (silo-track)", nullptr},
+        {"restricted", "restricted search on a rendered walk: views examined, recall of the linear top 50", stage_restricted},
+        {"track", "end-to-end tracking frames/s, 320 x 240, refinement off", stage_track},
+        // Pose refinement: write stage_refine and put it here.
         {"refine", "pose refinement (paper section 2.4)", nullptr},
     };
     return t;
@@ -783,13 +985,14 @@ void print_text(const context& c, const run_output& o) {
         std::printf("\n%-10s %s [%s]\n", def->name, def->what, r.status.c_str());
         for (const metric& m : r.metrics) std::printf("  %-34s %s\n", m.key.c_str(), human(m.value, m.unit).c_str());
         if (!r.rows.empty()) {
+            const bool scan_units = !r.columns.empty() && r.columns[0] == "views"; // the scan stage's table
             std::printf("  %s\n ", r.table_title.c_str());
             for (const auto& col : r.columns) std::printf(" %26s", col.c_str());
             std::printf("\n");
             for (const auto& row : r.rows) {
                 std::printf(" ");
                 for (std::size_t i = 0; i < row.size(); ++i)
-                    std::printf(" %26s", human(row[i], i == 0 ? "views" : i == 1 ? "views/s" : i == 2 ? "B/s" : "").c_str());
+                    std::printf(" %26s", human(row[i], !scan_units ? "" : i == 0 ? "views" : i == 1 ? "views/s" : i == 2 ? "B/s" : "").c_str());
                 std::printf("\n");
             }
         }
