@@ -20,9 +20,12 @@
 #include "silo/body/ortho_camera.hpp"
 #include "silo/body/render_silhouette.hpp"
 #include "silo/io/library_builder.hpp"
+#include "silo/track/refine.hpp"
 #include "silo/track/tracker.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -154,4 +157,71 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path (linear
                 << tracker_t::storage_bytes(w, h, 0, 16, o) << " for a 16-frame online window, excluding the 4 bytes "
                 << "per library view of the lookup workspace)");
     }
+}
+
+TEST_CASE("no allocation: observing frames for refinement and refining spline blocks allocate nothing") {
+    if (SILO_NO_ALLOC_TEST_SKIPPED) {
+        MESSAGE("skipped under AddressSanitizer (it owns operator new); the gcc builds run this case");
+        return;
+    }
+    // 22 frames of a figure swinging its legs, rendered beforehand (set-up).
+    constexpr int w = 200, h = 200;
+    constexpr std::size_t n = 22, d = silo::pose_parameter_count;
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    std::vector<std::vector<std::uint8_t>> masks;
+    std::vector<double> values(n * d, 0.0);
+    for (std::size_t f = 0; f < n; ++f) {
+        silo::pose_vector q = silo::pose_vector::Zero();
+        q[silo::index(silo::pose_parameter::l_shoulder_elevation)] = -1.3;
+        q[silo::index(silo::pose_parameter::r_shoulder_elevation)] = -1.3;
+        q[silo::index(silo::pose_parameter::l_hip_flexion)] = 0.4 * std::sin(0.3 * double(f));
+        q[silo::index(silo::pose_parameter::r_hip_flexion)] = -0.4 * std::sin(0.3 * double(f));
+        q[silo::index(silo::pose_parameter::torso_yaw)] = 1.5;
+        q[silo::index(silo::pose_parameter::image_tx)] = 100;
+        q[silo::index(silo::pose_parameter::image_ty)] = 100;
+        q[silo::index(silo::pose_parameter::image_scale)] = 80;
+        silo::body_pose_frames fk;
+        silo::forward_kinematics(dims, q, fk);
+        std::array<silo::part_shape, silo::body_part_count> shapes;
+        silo::body_part_shapes(dims, fk, shapes);
+        std::vector<std::uint8_t> m(std::size_t(w) * h, 0);
+        silo::render_silhouette(shapes, silo::ortho_camera{0, 0, 80.0, 100, 100}, {m.data(), w, h});
+        masks.push_back(std::move(m));
+        for (std::size_t j = 0; j < d; ++j) values[f * d + j] = q[int(j)] + (j == 29 ? 0.2 : 0.0); // knees off
+    }
+    const std::size_t max_roi = std::size_t(w) * h;
+    std::vector<std::vector<std::byte>> storage(n, std::vector<std::byte>(silo::refinement_observation_bytes(max_roi)));
+    std::vector<std::byte> scratch(std::max(silo::silhouette_energy_workspace_bytes(max_roi, w),
+                                            silo::refinement_observe_workspace_bytes(w, h)));
+    std::vector<silo::refinement_observation> obs(n);
+    std::vector<const silo::refinement_observation*> ptr(n, nullptr);
+    std::vector<double> coeffs(silo::spline_coefficient_count(n, d)), out(n * d);
+    auto nm = std::make_unique<silo::nelder_mead<2 * silo::default_refined_parameters.size()>>();
+    silo::refine_options ro;
+    ro.search.max_evaluations = 120;
+
+    allocations = 0;
+    Eigen::internal::set_is_malloc_allowed(false);
+    counting = true;
+    bool observed = true;
+    for (std::size_t f = 0; f < n; ++f) {
+        observed = observed && silo::observe_for_refinement({masks[f].data(), w, h}, storage[f], scratch, max_roi, obs[f]);
+        ptr[f] = &obs[f];
+    }
+    const auto fit = silo::fit_spline_blocks(values, n, d, coeffs);
+    double before = 0, after = 0;
+    for (std::size_t b = 0; b < silo::spline_block_count(n); ++b) {
+        const silo::refine_block_report r = silo::refine_spline_block(dims, coeffs, n, b, ptr, scratch, *nm, ro);
+        before += r.before;
+        after += r.after;
+    }
+    const auto ev = silo::evaluate_spline_blocks(coeffs, n, d, out);
+    counting = false;
+    Eigen::internal::set_is_malloc_allowed(true);
+
+    CHECK(allocations.load() == 0);
+    CHECK(observed);
+    CHECK(fit == silo::spline_status::ok);
+    CHECK(ev == silo::spline_status::ok);
+    CHECK(after < before);
 }
