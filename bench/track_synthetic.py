@@ -48,28 +48,40 @@ TRACKERS = {
     "chain": ["--second-order", "--hits", "40", "--lambda", "0.5", "--lambda2", "0.5"],
     "first-order": [],
     "oracle": None,  # filled per input (needs the truth file)
+    "chain+refine": None,  # the chain, then the simplex refinement (§2.4)
 }
+REFINE = ["--refine", "--refine-evals", "600"]
 
 
 # Fixed commentary (the figures it cites are in the tables above; re-check it when they move).
 READING = """## Reading the tables
 
-- **Against the paper:** on the walk the chain is about twice the paper's error in the image plane and in
-  depth, in every condition; the thin and heavy bodies cost little (the heavy walker, the paper's hardest
-  case, is no worse than normal here). The target (at or below the paper) is **not met**.
-- **What limits it, measured:** the *oracle* rows. Even the best candidate of every frame, smoothed, is
-  about 2 px off horizontally and 3.5 px in depth on the walk: the library's poses (50 mm pruning, two
-  straight walks) are that far from 16_15's, and smoothing cannot remove a systematic difference. The
-  chain loses another 1-1.5 px to that bound. On the dance the oracle itself is 15 px: the library has no
-  poses near 05_03's arabesques and arm folds (the paper's *Dancer-Arabesque* failure mode), so no chain
-  can track it; this is a retrieval gap, not a chaining one.
-- **First-order vs second-order:** the first-order chain swaps the legs where they cross (12 px
-  horizontally in two of the four walk conditions); Delta(2) removes those swaps, as the paper's use of it
-  in this very experiment suggests.
-- **What would close the gap** (not done yet): the simplex refinement of §2.4 against the observed
-  silhouette (it moves poses off the library grid, which is exactly what the oracle gap is), a denser
-  library (more walking trials; lower pruning threshold), and more hits for the chain.
-- Not reproduced yet: the convergence (Fig. 13) and end-effect (Fig. 14) experiments of §3.4.
+(Fixed commentary: re-check it when the figures above move.)
+
+- **Against the paper:** the target (at or below the paper in all four conditions) is **not met**. On the
+  walk the refined chain (*chain+refine*) is about 2.1 px horizontally in the normal, thin and noisy
+  conditions (paper 1.1-1.5), about 2.1-2.6 px vertically (paper 0.9-1.4) and about 3.5-4.9 px in depth
+  (paper 1.7-3.4). The heavy walker, the paper's hardest case, is closest to the paper horizontally.
+- **What refinement buys:** against the chain alone it removes about a third of the horizontal error
+  (3.0-3.6 -> 2.1 px) in the normal, thin and noisy conditions, and the legs come to within a pixel (per
+  point table). It lands at the *oracle* (best library candidate per frame): the simplex moves poses off
+  the library grid, which is what the oracle gap was. It does not help the heavy walker: the observed
+  body is wider than the standard body the refinement renders, so the best fit of the outline is not
+  the right pose (fitting the body's girth would be the next step). It costs about 10x the tracking
+  time (600 evaluations per 11-frame block), so it stays off by default, as the paper has it (§2.4,
+  "optional").
+- **What limits it, measured:** the arms. The far arm (labelled *l_* here) is hidden behind the torso in a
+  side view for much of the cycle: its wrist and hand stay 5-6 px off vertically and 6 px in depth even
+  after refinement, and they dominate the vertical and depth averages; the body and legs are at 0.5-1.5
+  px. The line of sight is also limited by the library: the depth of a pose is never observed in a
+  side view and comes only from the library poses chosen.
+- **First-order vs second-order:** the first-order chain swaps the legs where they cross (11-12 px
+  horizontally in two of the four walk conditions); Delta(2) removes those swaps.
+- **The dance:** the oracle itself is 15 px: the library has no poses near 05_03's arabesques and arm
+  folds (the paper's *Dancer-Arabesque* failure mode); refinement cannot reach that far from the
+  library (its trust region is 20 degrees per joint), so the dance stays a retrieval gap.
+- The convergence (Fig. 13) and end-effect (Fig. 14) studies of §3.4 are in
+  [chain-studies.md](chain-studies.md).
 """
 
 
@@ -122,6 +134,7 @@ def main():
     ap.add_argument("--library", default=os.path.join(ROOT, "out", "quickstart", "default.silo"))
     ap.add_argument("--work", default=None, help="folder for renders and tracks (default: a temporary one)")
     ap.add_argument("--write", default=None, help="write the Markdown report here")
+    ap.add_argument("--reuse", action="store_true", help="with --work: keep renders and tracks already there")
     args = ap.parse_args()
     tools = os.path.join(args.build, "tools")
     for t in ("silo-render", "silo-track", "silo-eval", "silo-pack"):
@@ -140,13 +153,17 @@ def main():
         for cond, flags in CONDITIONS.items():
             tag = "%s-%s" % (os.path.basename(path).split(".")[0], cond)
             masks = os.path.join(work, tag)
-            run([os.path.join(tools, "silo-render"), os.path.join(ROOT, path), "-o", masks] + RENDER + flags)
+            if not (args.reuse and os.path.exists(os.path.join(masks, "truth.json"))):
+                run([os.path.join(tools, "silo-render"), os.path.join(ROOT, path), "-o", masks] + RENDER + flags)
             truth = os.path.join(masks, "truth.json")
             for tracker, tflags in TRACKERS.items():
-                if tflags is None:
+                if tracker == "oracle":
                     tflags = TRACKERS["chain"] + ["--oracle", truth]
+                elif tracker == "chain+refine":
+                    tflags = TRACKERS["chain"] + REFINE
                 out = os.path.join(work, tag + "-" + tracker)
-                run([os.path.join(tools, "silo-track"), masks, "-l", args.library, "-o", out, "--quiet", "--no-overlays"] + tflags)
+                if not (args.reuse and os.path.exists(os.path.join(out, "report.json"))):
+                    run([os.path.join(tools, "silo-track"), masks, "-l", args.library, "-o", out, "--quiet", "--no-overlays"] + tflags)
                 ev = json.loads(run([os.path.join(tools, "silo-eval"), os.path.join(out, "points20.json"), truth, "--json"]))
                 results[(trial, cond, tracker)] = ev
                 with open(os.path.join(out, "report.json")) as f:
@@ -174,9 +191,9 @@ def main():
     lines.append("- **Trackers:** *chain* = `silo-track %s` (second-order chain, Eq. 5: it tells a leg that swings "
                  "through a crossing from one that bounces back); *first-order* = the default `silo-track` (Eq. 4 only); "
                  "*oracle* = the candidate nearest the truth in every frame, then the same smoothing: what a perfect "
-                 "chain could reach with these hits. Refinement (simplex, §2.4) is not implemented yet: every row is "
-                 "without it. The settings were chosen on 02_01 tracked against a library built without it.\n" %
-                 " ".join(TRACKERS["chain"]))
+                 "chain could reach with these hits; *chain+refine* = the chain, then `%s` (Nelder-Mead over each "
+                 "11-frame spline block against the masks, §2.4). The settings were chosen on 02_01 tracked against a library built without it.\n" %
+                 (" ".join(TRACKERS["chain"]), " ".join(REFINE)))
     for trial, _ in TRIALS:
         lines.append("## %s\n" % trial)
         lines.append("| condition | tracker | horizontal | vertical | line of sight | paper (h / v / los) | frames/s |")
@@ -185,23 +202,25 @@ def main():
             for tracker in TRACKERS:
                 ev = results[(trial, cond, tracker)]
                 o = ev["overall"]
-                p = PAPER[cond] if tracker == "chain" and trial.startswith("walk") else None
+                p = PAPER[cond] if tracker in ("chain", "chain+refine") and trial.startswith("walk") else None
                 lines.append("| %s | %s | %.2f | %.2f | %.2f%s | %s | %.0f |" % (
                     cond, tracker, o["horizontal"], o["vertical"], o["line_of_sight"], " *m*" if ev["mirrored"] else "",
                     "%.1f / %.1f / %.1f" % p if p else "", fps[(trial, cond, tracker)]))
         lines.append("")
-        lines.append("Per point, *chain*, normal condition:\n")
-        lines.append("| point | horizontal | vertical | line of sight |")
-        lines.append("|---|---|---|---|")
-        for pt in results[(trial, "normal", "chain")]["points"]:
-            lines.append("| %s | %.2f | %.2f | %.2f |" % (pt["name"], pt["horizontal"], pt["vertical"], pt["line_of_sight"]))
+        lines.append("Per point, normal condition, *chain* and *chain+refine* (h / v / los):\n")
+        lines.append("| point | chain | chain+refine |")
+        lines.append("|---|---|---|")
+        for pt, pr in zip(results[(trial, "normal", "chain")]["points"], results[(trial, "normal", "chain+refine")]["points"]):
+            lines.append("| %s | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f |" % (
+                pt["name"], pt["horizontal"], pt["vertical"], pt["line_of_sight"], pr["horizontal"], pr["vertical"],
+                pr["line_of_sight"]))
         lines.append("")
     if args.write:
         for trial, path in TRIALS:
             tag = os.path.basename(path).split(".")[0]
-            pts = results[(trial, "normal", "chain")]["points"]
+            pts = results[(trial, "normal", "chain+refine")]["points"]
             svg = os.path.join(os.path.dirname(os.path.abspath(args.write)), "tracking-synthetic-%s.svg" % tag)
-            bar_svg("%s, normal condition, chain: RMS per point (cf. the paper's Fig. 7)" % trial, [p["name"] for p in pts],
+            bar_svg("%s, normal condition, chain+refine: RMS per point (cf. the paper's Fig. 7)" % trial, [p["name"] for p in pts],
                     [(axis.replace("_", " "), [p[axis] for p in pts]) for axis in ("horizontal", "vertical", "line_of_sight")],
                     ["#1f77b4", "#ff7f0e", "#2ca02c"], svg)
             lines.append("![%s per point](%s)\n" % (trial, os.path.basename(svg)))
