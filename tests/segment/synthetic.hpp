@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace silo::test {
@@ -18,6 +19,23 @@ struct rect {
     int x0, y0, x1, y1; // inclusive
     bool contains(int x, int y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
 };
+
+/// Full-range C444 y4m of w x h RGB frames (the converse of the reader's conversion).
+inline std::string y4m_c444(int w, int h, const std::vector<std::vector<rgb8>>& frames) {
+    std::string s = "YUV4MPEG2 W" + std::to_string(w) + " H" + std::to_string(h) + " F25:1 C444 XCOLORRANGE=FULL\n";
+    for (const auto& f : frames) {
+        s += "FRAME\n";
+        std::string y, u, v;
+        for (const rgb8& p : f) {
+            const ycc8 c = to_ycc(p);
+            y += static_cast<char>(c.y);
+            u += static_cast<char>(c.cb);
+            v += static_cast<char>(c.cr);
+        }
+        s += y + u + v;
+    }
+    return s;
+}
 
 class synthetic_scene {
 public:
@@ -47,6 +65,19 @@ public:
                 p = rgb8{clamp(p.r + static_cast<int>(nd(rng_))), clamp(p.g + static_cast<int>(nd(rng_))),
                          clamp(p.b + static_cast<int>(nd(rng_)))};
             }
+        return f;
+    }
+
+    /// One frame with a person wherever `mask` (w x h, nonzero = person) says, e.g. a rendered silhouette.
+    std::vector<rgb8> frame_with_mask(const std::vector<std::uint8_t>& mask, double noise = 2.0, rgb8 colour = {200, 40, 40}) {
+        std::normal_distribution<double> nd(0.0, noise);
+        std::vector<rgb8> f(bg_);
+        for (std::size_t i = 0; i < f.size() && i < mask.size(); ++i) {
+            rgb8& p = f[i];
+            if (mask[i]) p = rgb8{colour.r, static_cast<std::uint8_t>(colour.g + i % 7), colour.b};
+            p = rgb8{clamp(p.r + static_cast<int>(nd(rng_))), clamp(p.g + static_cast<int>(nd(rng_))),
+                     clamp(p.b + static_cast<int>(nd(rng_)))};
+        }
         return f;
     }
 

@@ -90,22 +90,7 @@ void write_png_frames(const fs::path& dir, const std::vector<std::vector<silo::r
     }
 }
 
-// Full-range C444 y4m of the frames (the converse of the reader's conversion).
-std::string y4m_of(const std::vector<std::vector<silo::rgb8>>& frames) {
-    std::string s = "YUV4MPEG2 W" + std::to_string(W) + " H" + std::to_string(H) + " F25:1 C444 XCOLORRANGE=FULL\n";
-    for (const auto& f : frames) {
-        s += "FRAME\n";
-        std::string y, u, v;
-        for (const silo::rgb8& p : f) {
-            const silo::ycc8 c = silo::to_ycc(p);
-            y += static_cast<char>(c.y);
-            u += static_cast<char>(c.cb);
-            v += static_cast<char>(c.cr);
-        }
-        s += y + u + v;
-    }
-    return s;
-}
+std::string y4m_of(const std::vector<std::vector<silo::rgb8>>& frames) { return silo::test::y4m_c444(W, H, frames); }
 
 std::vector<std::uint8_t> read_mask(const fs::path& p) {
     silo::io::image8 img;
