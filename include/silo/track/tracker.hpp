@@ -225,6 +225,15 @@ public:
         if (chain2_) return chain2_->decode(path);
         return chain_.decode(path);
     }
+    /// Online (first-order chain; window >= delay + 1): fix the frames more than `delay` behind the
+    /// newest (viterbi::commit), which never change afterwards.  Read their candidates before the
+    /// next push(): the ring keeps only the last `window` frames.
+    /// @param[out] fixed  the newly committed frames' states, oldest first.  @return how many
+    std::size_t commit(std::size_t delay, std::span<std::int32_t> fixed) noexcept {
+        if (chain2_) return 0; // the pair-state chain is batch-only
+        return chain_.commit(delay, fixed);
+    }
+    std::size_t committed_frames() const noexcept { return chain_.committed_frames(); }
     const chain& viterbi_chain() const noexcept { return chain_; }
     chain& viterbi_chain() noexcept { return chain_; }
 

@@ -141,10 +141,12 @@ public:
 
     /// Incremental mode: fix every frame more than `delay` frames behind the newest one, on the
     /// current best path, and prune all paths that disagree with it, so a committed frame never
-    /// changes.  @param[out] fixed  the newly committed frames' candidates, oldest first
+    /// changes.  Frames before the first real one are committed as viterbi_skipped (WHY: a stream
+    /// that starts with nobody in view must not fill the ring).
+    /// @param[out] fixed  the newly committed frames' candidates, oldest first
     /// @return frames committed by this call (0 when none is due or `fixed` is too short)
     std::size_t commit(std::size_t delay, std::span<std::int32_t> fixed) noexcept {
-        if (frames_ <= delay || n_prev_ == 0) return 0;
+        if (frames_ <= delay) return 0;
         const std::size_t upto = frames_ - delay;
         if (upto <= committed_) return 0;
         const std::size_t n = upto - committed_;
