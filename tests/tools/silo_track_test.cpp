@@ -1,8 +1,10 @@
 // silo-track and silo-eval, run as a user runs them: a real held-out walk rendered by silo-render,
 // a small library built by silo-pack, every output checked by an independent reader.
 #include "io/gltf_validation.hpp"
+#include "segment/synthetic.hpp"
 #include "support.hpp"
 
+#include "silo/io/image_io.hpp"
 #include "silo/io/mocap_file.hpp"
 #include "silo/io/motion.hpp"
 #include "silo/io/points_json.hpp"
@@ -20,6 +22,51 @@ namespace {
 
 std::string tool(const char* name) { return "'" + (silo::test::tools_dir() / name).string() + "' "; }
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+void write_text(const fs::path& p, const std::string& s) {
+    std::FILE* f = std::fopen(p.string().c_str(), "wb");
+    REQUIRE(f);
+    std::fwrite(s.data(), 1, s.size(), f);
+    std::fclose(f);
+}
+
+nlohmann::json report_of(const fs::path& out) { return nlohmann::json::parse(silo::test::read_text(out / "report.json")); }
+
+// A small library (two walks, 12 azimuths) and 30 rendered frames of the held-out walk 16_15.
+void make_library_and_walk(const fs::path& lib, const fs::path& masks) {
+    const fs::path src = silo::test::source_dir();
+    auto r = silo::test::run_command(tool("silo-pack") + q(src / "data/mocap/asf-amc/02/02_01.amc") + " " +
+                                     q(src / "data/mocap/asf-amc/05/05_01.amc") + " --azimuths 12 --quiet -o " + q(lib));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command(tool("silo-render") + q(src / "data/eval/mocap/asf-amc/16/16_15.amc") +
+                                " --frames 30 --azimuth 90 --size 480x240 --quiet -o " + q(masks));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+}
+
+// The rendered masks as a person (flat colour) over a textured, noisy scene: clip.y4m, frames/ (PNG),
+// and plate.y4m (the empty scene, 5 frames).
+void make_video(const fs::path& masks, const fs::path& dir) {
+    const int w = 480, h = 240;
+    silo::test::synthetic_scene scene(w, h, 5);
+    std::vector<std::vector<silo::rgb8>> frames, plate;
+    fs::create_directories(dir / "frames");
+    for (int i = 0; i < 30; ++i) {
+        char name[32];
+        std::snprintf(name, sizeof name, "mask_%05d.png", i);
+        silo::io::image8 m;
+        silo::io::image_read_options ro;
+        ro.channels = 1;
+        REQUIRE(silo::io::read_image((masks / name).string(), m, ro));
+        frames.push_back(scene.frame_with_mask(m.pixels));
+        std::string png;
+        REQUIRE(silo::io::encode_png(reinterpret_cast<const std::uint8_t*>(frames.back().data()), w, h, 3, w * 3, png));
+        std::snprintf(name, sizeof name, "in%06d.png", i + 1);
+        write_text(dir / "frames" / name, png);
+    }
+    for (int i = 0; i < 5; ++i) plate.push_back(scene.frame_with_mask({}));
+    write_text(dir / "clip.y4m", silo::test::y4m_c444(w, h, frames));
+    write_text(dir / "plate.y4m", silo::test::y4m_c444(w, h, plate));
+}
 
 } // namespace
 
@@ -43,6 +90,7 @@ TEST_CASE("silo-track: masks of a held-out walk -> poses, points, report, glTF, 
     // report.json: one entry per frame, and the fitted silhouettes overlap the observed ones.
     const nlohmann::json rep = nlohmann::json::parse(silo::test::read_text(out / "report.json"));
     REQUIRE(rep["per_frame"].size() == 30);
+    CHECK(rep["input_kind"] == "masks"); // a folder of strictly 0/255 images
     CHECK(rep["skipped_frames"] == 0);
     CHECK(rep["mean_iou"].get<double>() > 0.6);
 
@@ -86,4 +134,95 @@ TEST_CASE("silo-track: bad input gives a message and a non-zero exit") {
     CHECK(r.exit_code != 0);
     CHECK(r.output.find("missing.json") != std::string::npos);
     CHECK(!fs::exists(dir / "o"));
+}
+
+TEST_CASE("silo-track: a video is segmented then tracked; frames folders too; overlays over the real (colour) frames") {
+    const fs::path dir = silo::test::fresh_temp_dir("silo-track-video");
+    const fs::path lib = dir / "walk.silo", masks = dir / "masks";
+    make_library_and_walk(lib, masks);
+    make_video(masks, dir);
+    const std::string common = " -l " + q(lib) + " --quiet --background plate:" + q(dir / "plate.y4m");
+    auto r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --save-masks -o " + q(dir / "v"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    nlohmann::json rep = report_of(dir / "v");
+    CHECK(rep["input_kind"] == "video");
+    CHECK(rep["background"] == "plate");
+    CHECK(rep["overlay_on"] == "frame");
+    CHECK(rep["per_frame"].size() == 30);
+    CHECK(rep["per_frame"][0]["number"] == 1); // y4m frames are numbered from 1
+    CHECK(rep["mean_iou"].get<double>() > 0.6);
+    CHECK(fs::exists(dir / "v" / "masks" / "mask_000030.png"));
+    // The overlay is drawn over the colour frame, not over the mask.
+    silo::io::image8 ov;
+    REQUIRE(silo::io::read_image((dir / "v" / "overlays" / "overlay_00000.png").string(), ov));
+    std::size_t coloured = 0;
+    for (std::size_t i = 0; i + 2 < ov.pixels.size(); i += 3) coloured += ov.pixels[i] != ov.pixels[i + 2];
+    CHECK(coloured > ov.pixels.size() / 6);
+    // The same frames as PNGs: a folder of photographs, not masks, so it is segmented; same result.
+    r = silo::test::run_command(tool("silo-track") + q(dir / "frames") + common + " -o " + q(dir / "f"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    rep = report_of(dir / "f");
+    CHECK(rep["input_kind"] == "frames");
+    CHECK(rep["per_frame"][0]["number"] == 1);
+    CHECK(rep["mean_iou"].get<double>() > 0.6);
+    // --masks on the same folder would threshold the photographs: the option is obeyed.
+    r = silo::test::run_command(tool("silo-track") + q(dir / "frames") + " -l " + q(lib) + " --quiet --masks --no-overlays -o " +
+                                q(dir / "m"));
+    if (r.exit_code == 0) CHECK(report_of(dir / "m")["input_kind"] == "masks");
+}
+
+TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal the final poses.csv; a long delay is batch") {
+    const fs::path dir = silo::test::fresh_temp_dir("silo-track-online");
+    const fs::path lib = dir / "walk.silo", masks = dir / "masks";
+    make_library_and_walk(lib, masks);
+    make_video(masks, dir);
+    const std::string common = " -l " + q(lib) + " --quiet --background plate:" + q(dir / "plate.y4m");
+    // Batch, for reference.
+    auto r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " -o " + q(dir / "batch"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    // Online from stdin, delay 0.2 s = 5 frames at the y4m's 25 frames/s: the printed lines are final.
+    r = silo::test::run_command("cat " + q(dir / "clip.y4m") + " | " + tool("silo-track") + " -" + common +
+                                " --online --delay 0.2 -o " + q(dir / "online") + " --online-out " + q(dir / "lines.csv"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const nlohmann::json rep = report_of(dir / "online");
+    CHECK(rep["settings"]["online"] == true);
+    CHECK(rep["settings"]["delay_frames"] == 5);
+    CHECK(rep["overlay_on"] == "mask"); // stdin cannot be read twice
+    CHECK(rep["settings"]["lines_printed_while_streaming"].get<int>() > 0);
+    CHECK(silo::test::read_text(dir / "lines.csv") == silo::test::read_text(dir / "online" / "poses.csv"));
+    // Without smoothing the lines are the committed chain's poses, printed at the delay.
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --online --delay 0.2 --no-smooth -o " +
+                                q(dir / "raw") + " > " + q(dir / "raw.csv"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    CHECK(silo::test::read_text(dir / "raw.csv") == silo::test::read_text(dir / "raw" / "poses.csv"));
+    CHECK(report_of(dir / "raw")["settings"]["lines_printed_while_streaming"].get<int>() >= 30 - 5 - 1);
+    // A delay longer than the clip commits nothing until the end: exactly the batch result.
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --online --delay 10 -o " + q(dir / "long") +
+                                " > /dev/null");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    CHECK(silo::test::read_text(dir / "long" / "poses.csv") == silo::test::read_text(dir / "batch" / "poses.csv"));
+    // --online refuses what it cannot do.
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --online --second-order -o " + q(dir / "x"));
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("batch-only") != std::string::npos);
+}
+
+TEST_CASE("silo-track: a file that is not video, and an empty y4m, are named in the message") {
+    const fs::path dir = silo::test::fresh_temp_dir("silo-track-badvideo");
+    const fs::path lib = dir / "walk.silo";
+    auto r = silo::test::run_command(tool("silo-pack") + q(silo::test::source_dir() / "data/mocap/asf-amc/02/02_01.amc") +
+                                     " --azimuths 4 --quiet -o " + q(lib));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    write_text(dir / "notes.txt", "this is not a video\n");
+    write_text(dir / "empty.y4m", "YUV4MPEG2 W64 H48 F25:1 C444\n");
+    for (const char* name : {"notes.txt", "empty.y4m"}) {
+        CAPTURE(name);
+        r = silo::test::run_command(tool("silo-track") + q(dir / name) + " -l " + q(lib) + " -o " + q(dir / "o"));
+        CHECK(r.exit_code != 0);
+        CHECK(r.output.find(name) != std::string::npos);
+        r = silo::test::run_command(tool("silo-track") + " - --online -l " + q(lib) + " -o " + q(dir / "o") + " < " + q(dir / name));
+        CHECK(r.exit_code != 0);
+        CHECK(r.output.find("stdin") != std::string::npos);
+    }
+    CHECK(!fs::exists(dir / "o" / "report.json"));
 }
