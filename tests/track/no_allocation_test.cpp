@@ -157,6 +157,42 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path (linear
                 << tracker_t::storage_bytes(w, h, 0, 16, o) << " for a 16-frame online window, excluding the 4 bytes "
                 << "per library view of the lookup workspace)");
     }
+
+    // Online (first-order chain): a ring of delay + 1 frames; each push is followed by a commit
+    // and the committed frames' poses are read, as silo-track --online does.
+    {
+        using tracker_t = silo::tracker<64>;
+        silo::tracker_options o;
+        o.lookup.hits = o.lookup.min_hits = 30;
+        const std::size_t delay = 15;
+        std::vector<std::byte> storage(tracker_t::storage_bytes(w, h, lib.views().size(), delay + 1, o));
+        auto trk = std::make_unique<tracker_t>();
+        REQUIRE(trk->init(lib, dims, w, h, delay + 1, storage, o) == silo::tracker_status::ok);
+        std::vector<std::int32_t> fixed(delay + 1);
+        std::size_t committed = 0, real = 0, failures = 0;
+        double checksum = 0;
+        allocations = 0;
+        Eigen::internal::set_is_malloc_allowed(false);
+        counting = true;
+        for (std::size_t f = 0; f < frames; ++f) {
+            const auto& m = masks[f % masks.size()];
+            const auto st = trk->push({m.data(), w, h}).status;
+            failures += st != silo::tracker_status::ok && st != silo::tracker_status::skipped;
+            const std::size_t k = trk->commit(delay, fixed);
+            for (std::size_t i = 0; i < k; ++i, ++committed)
+                if (fixed[i] != silo::viterbi_skipped) {
+                    checksum += trk->pose(committed, fixed[i])[0];
+                    ++real;
+                }
+        }
+        counting = false;
+        Eigen::internal::set_is_malloc_allowed(true);
+        CHECK(allocations.load() == 0);
+        CHECK(failures == 0); // the ring never overflowed
+        CHECK(committed == frames - delay);
+        CHECK(real > 0);
+        CHECK(std::isfinite(checksum));
+    }
 }
 
 TEST_CASE("no allocation: observing frames for refinement and refining spline blocks allocate nothing") {
