@@ -201,10 +201,23 @@ TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal t
                                 " > /dev/null");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     CHECK(silo::test::read_text(dir / "long" / "poses.csv") == silo::test::read_text(dir / "batch" / "poses.csv"));
+    // The second-order chain online: the same two properties.
+    const std::string second = " --second-order --hits 20";
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + second + " -o " + q(dir / "batch2"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + second + " --online --delay 0.2 -o " +
+                                q(dir / "online2") + " > " + q(dir / "lines2.csv"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    CHECK(silo::test::read_text(dir / "lines2.csv") == silo::test::read_text(dir / "online2" / "poses.csv"));
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + second + " --online --delay 10 -o " +
+                                q(dir / "long2") + " > /dev/null");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    CHECK(silo::test::read_text(dir / "long2" / "poses.csv") == silo::test::read_text(dir / "batch2" / "poses.csv"));
     // --online refuses what it cannot do.
-    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --online --second-order -o " + q(dir / "x"));
+    r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --online --oracle " + q(masks / "truth.json") +
+                                " -o " + q(dir / "x"));
     CHECK(r.exit_code == 2);
-    CHECK(r.output.find("batch-only") != std::string::npos);
+    CHECK(r.output.find("--oracle needs the whole clip") != std::string::npos);
 }
 
 TEST_CASE("silo-track: a file that is not video, and an empty y4m, are named in the message") {

@@ -158,12 +158,14 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path (linear
                 << "per library view of the lookup workspace)");
     }
 
-    // Online (first-order chain): a ring of delay + 1 frames; each push is followed by a commit
-    // and the committed frames' poses are read, as silo-track --online does.
-    {
+    // Online: a ring of delay + 1 frames; each push is followed by a commit and the committed
+    // frames' poses are read, as silo-track --online does.
+    for (const bool second_order : {false, true}) {
+        CAPTURE(second_order);
         using tracker_t = silo::tracker<64>;
         silo::tracker_options o;
         o.lookup.hits = o.lookup.min_hits = 30;
+        o.second_order = second_order;
         const std::size_t delay = 15;
         std::vector<std::byte> storage(tracker_t::storage_bytes(w, h, lib.views().size(), delay + 1, o));
         auto trk = std::make_unique<tracker_t>();

@@ -26,7 +26,8 @@ float d2(std::size_t f, std::size_t h, std::size_t a, std::size_t b) {
 }
 
 // E = sum unary + sum d1 over consecutive real frames (with their gap) + d2 over two unbroken steps.
-double brute_force(const problem& p, std::vector<std::int32_t>& best_path) {
+// With `prefix`, only paths that hold prefix[f] at every real frame f < prefix.size() count.
+double brute_force(const problem& p, std::vector<std::int32_t>& best_path, const std::vector<std::int32_t>& prefix = {}) {
     std::vector<std::size_t> real;
     for (std::size_t f = 0; f < p.unary.size(); ++f)
         if (!p.unary[f].empty()) real.push_back(f);
@@ -40,7 +41,10 @@ double brute_force(const problem& p, std::vector<std::int32_t>& best_path) {
             if (k >= 2 && real[k] - real[k - 1] == 1 && real[k - 1] - real[k - 2] == 1)
                 e += d2(real[k], choice[k - 2], choice[k - 1], choice[k]);
         }
-        if (e < best - 1e-4) {
+        bool allowed = true;
+        for (std::size_t k = 0; k < real.size(); ++k)
+            if (real[k] < prefix.size() && std::int32_t(choice[k]) != prefix[real[k]]) allowed = false;
+        if (allowed && e < best - 1e-4) {
             best = e;
             best_path.assign(p.unary.size(), silo::viterbi_skipped);
             for (std::size_t k = 0; k < real.size(); ++k) best_path[real[k]] = std::int32_t(choice[k]);
@@ -125,4 +129,64 @@ TEST_CASE("second-order viterbi: a velocity term keeps a swing going through a c
     REQUIRE(v->decode(path) == pos.size());
     CHECK(path[3] == 0);
     CHECK(path[4] == 0);
+}
+
+TEST_CASE("second-order viterbi: incremental commits lie on the best path given the earlier ones (brute force); long delay = batch") {
+    std::mt19937 rng(11);
+    using chain = silo::second_order_viterbi<K>;
+    std::uniform_real_distribution<float> u(0.f, 6.f);
+    auto push = [](chain& v, const problem& p, std::size_t f) {
+        if (p.unary[f].empty()) return v.push_skip();
+        return v.push(p.unary[f], [f](std::size_t a, std::size_t b, std::size_t gap) { return d1(f, a, b, gap); },
+                      [f](std::size_t h, std::size_t a, std::size_t b) { return d2(f, h, a, b); });
+    };
+    for (int trial = 0; trial < 150; ++trial) {
+        problem p;
+        const int frames = 2 + int(rng() % 8u);
+        for (int f = 0; f < frames; ++f) {
+            std::vector<float> un;
+            if (rng() % 4u != 0) {
+                un.resize(1 + rng() % 3u);
+                for (auto& x : un) x = u(rng);
+            }
+            p.unary.push_back(un);
+        }
+        CAPTURE(trial);
+        for (const std::size_t delay : {std::size_t(0), std::size_t(1), std::size_t(2), std::size_t(20)}) {
+            CAPTURE(delay);
+            std::vector<chain::frame_record> ring(delay + 1);
+            auto v = std::make_unique<chain>(std::span<chain::frame_record>(ring));
+            std::vector<std::int32_t> committed, buf(delay + 1), expect;
+            problem seen;
+            for (std::size_t f = 0; f < p.unary.size(); ++f) {
+                REQUIRE(push(*v, p, f) == silo::viterbi_status::ok);
+                seen.unary.push_back(p.unary[f]);
+                const std::vector<std::int32_t> before = committed;
+                const std::size_t n = v->commit(delay, buf);
+                committed.insert(committed.end(), buf.begin(), buf.begin() + long(n));
+                REQUIRE(committed.size() == v->committed_frames());
+                if (n == 0) continue;
+                // The new commits keep the best energy reachable from the earlier ones: they are on an
+                // optimal path of the frames seen so far, given what was committed before.
+                for (std::size_t g = 0; g < committed.size(); ++g)
+                    CHECK((committed[g] == silo::viterbi_skipped) == p.unary[g].empty());
+                const double free_best = brute_force(seen, expect, before);
+                const double with_new = brute_force(seen, expect, committed);
+                CHECK(with_new == doctest::Approx(free_best).epsilon(1e-5));
+            }
+            const std::size_t pending = v->frames() - v->committed_frames();
+            if (pending) REQUIRE(v->decode(buf) == pending);
+            committed.insert(committed.end(), buf.begin(), buf.begin() + long(pending));
+            REQUIRE(committed.size() == p.unary.size());
+            bool any_real = false;
+            for (const auto& un : p.unary) any_real = any_real || !un.empty();
+            if (!any_real) continue;
+            // The whole path is the best one consistent with the commits, and with a delay longer than
+            // the clip it is the batch optimum.
+            const double e = energy(p, committed);
+            std::vector<std::int32_t> prefix(committed.begin(), committed.end() - long(pending));
+            CHECK(e == doctest::Approx(brute_force(p, expect, prefix)).epsilon(1e-5));
+            if (delay >= p.unary.size()) CHECK(e == doctest::Approx(brute_force(p, expect)).epsilon(1e-5));
+        }
+    }
 }

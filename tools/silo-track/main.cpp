@@ -72,8 +72,7 @@ void print_help() {
         "  --lambda L          weight of the motion term against the silhouette term (default 1)\n"
         "  --no-jumps          do not add kinetic jumps (left-right mirrored candidates)\n"
         "  --second-order      chain with the change of velocity too (Delta(2), pairs of candidates as states;\n"
-        "                      resolves legs crossing in side views; about K times slower, so --hits 30 suits it;\n"
-        "                      batch only)\n"
+        "                      resolves legs crossing in side views; about K times slower, so --hits 30 suits it)\n"
         "  --lambda2 L         weight of the velocity-change term (default 1)\n"
         "  --restricted        search only near the last frame's hits (the library's neighbour table, paper Fig. 5),\n"
         "                      with a whole-library scan every --full-every frames and when the match turns poor\n"
@@ -93,7 +92,7 @@ void print_help() {
         "                      once final: at once with --no-smooth, else when the spline blocks around it are\n"
         "                      complete too (about --block + --block - --overlap frames later, 17 by default).\n"
         "                      At the end, OUTDIR gets the same files as a batch run (its poses.csv rows equal\n"
-        "                      the printed lines).  First-order chain only.\n"
+        "                      the printed lines).  Either chain (first or --second-order).\n"
         "  --delay SECONDS     commit delay (default 0.5; frames = SECONDS x frame rate)\n"
         "  --online-out FILE   print the online lines to FILE instead of stdout\n\n"
         "Outputs:\n"
@@ -384,8 +383,6 @@ int main(int argc, char** argv) {
     if (lib_path.empty()) return silo::cli::usage_error(tool, "missing -l LIB.silo (build one with silo-pack)");
     if (out_dir.empty()) return silo::cli::usage_error(tool, "missing -o OUTDIR");
     if (sopt.overlap >= sopt.block_length) return silo::cli::usage_error(tool, "--overlap must be smaller than --block");
-    if (online && topt.second_order)
-        return silo::cli::usage_error(tool, "--online uses the first-order chain; --second-order is batch-only (drop one of them)");
     if (online && !oracle_path.empty()) return silo::cli::usage_error(tool, "--oracle needs the whole clip: drop --online");
     if (!online && !online_out.empty()) return silo::cli::usage_error(tool, "--online-out needs --online");
     if (int rc = silo::cli::finish_segmentation_options(tool, seg_opt)) return rc;
@@ -555,7 +552,7 @@ int main(int argc, char** argv) {
     auto t0 = clock_type::now();
     if (online) {
         const std::size_t pending = trk->frames() - trk->committed_frames();
-        if (pending && trk->viterbi_chain().decode(fixed) != pending)
+        if (pending && trk->decode(fixed) != pending)
             return silo::cli::fail(tool, "internal error: decoding the chain failed");
         take_committed(pending);
     } else {

@@ -12,9 +12,14 @@
 //   (D1 over the gap; D2 only over two unbroken one-frame steps).
 // Input -> output: per frame n <= MaxCandidates unary costs, callables
 //   d1(a, b, gap) and d2(h, a, b) -> candidate index per frame.
-// Complexity: O(n^3) d2 calls per frame (n = 60: 216k).  Memory: caller
-//   storage of window x MaxCandidates^2 16-bit back-pointers, and
-//   2 x MaxCandidates^2 floats inside; nothing is allocated.
+// Batch or incremental, as viterbi.hpp: the caller's frame records are a
+//   ring; commit(delay) fixes the frames more than `delay` behind the newest on
+//   the current best path and prunes every pair state whose path disagrees
+//   with it at the newest committed real frame (the PAIR there, since a pair
+//   state's past is fixed by its back-pointers), so committed frames never change.
+// Complexity: O(n^3) d2 calls per frame (n = 60: 216k); commit O(n^2 x delay).
+//   Memory: caller storage of window x MaxCandidates^2 16-bit back-pointers,
+//   and 2 x MaxCandidates^2 floats inside; nothing is allocated.
 // Errors: viterbi_status (shared with viterbi.hpp).
 #pragma once
 
@@ -45,16 +50,20 @@ public:
         std::uint16_t restart[MaxCandidates]; ///< when restarted: best h of frame i-2 for each a of frame i-1
     };
 
+    /// @param[in] storage  frame records, caller-owned: >= the clip length in batch mode,
+    ///                     >= delay + 1 in incremental mode
     explicit second_order_viterbi(std::span<frame_record> storage) noexcept : storage_(storage) {}
 
     void reset() noexcept {
         frames_ = 0;
+        committed_ = 0;
         n_prev_ = n_prev2_ = 0;
         gap_ = 0;
         single_ = true;
         pair_gap_ = false;
     }
     std::size_t frames() const noexcept { return frames_; }
+    std::size_t committed_frames() const noexcept { return committed_; } ///< fixed by commit()
     std::size_t capacity() const noexcept { return storage_.size(); }
 
     template <class D1, class D2>
@@ -63,8 +72,8 @@ public:
         constexpr float inf = std::numeric_limits<float>::infinity();
         if (n > MaxCandidates) return viterbi_status::too_many_candidates;
         if (n == 0) return viterbi_status::no_candidates;
-        if (frames_ + 1 > storage_.size()) return viterbi_status::capacity_exceeded;
-        frame_record& rec = storage_[frames_];
+        if (frames_ - committed_ + 1 > storage_.size()) return viterbi_status::capacity_exceeded;
+        frame_record& rec = record(frames_);
         rec.count = static_cast<std::uint16_t>(n);
         rec.restarted = 0;
         if (n_prev_ == 0) {
@@ -128,45 +137,125 @@ public:
     }
 
     viterbi_status push_skip() noexcept {
-        if (frames_ + 1 > storage_.size()) return viterbi_status::capacity_exceeded;
-        storage_[frames_].count = 0;
+        if (frames_ - committed_ + 1 > storage_.size()) return viterbi_status::capacity_exceeded;
+        record(frames_).count = 0;
         ++gap_;
         ++frames_;
         return viterbi_status::ok;
     }
 
-    /// Best path over all frames pushed (batch).  @param[out] path frames() entries
-    /// (viterbi_skipped for skipped frames).  @return entries written (0 if nothing real was pushed)
+    /// Back-track the best path over the uncommitted frames [committed_frames(), frames()) (batch:
+    /// every frame).  @param[out] path  frames() - committed_frames() entries (viterbi_skipped for
+    /// skipped frames).  @return entries written (0 if `path` is too short or nothing is pending)
     std::size_t decode(std::span<std::int32_t> path) const noexcept {
-        if (frames_ == 0 || path.size() < frames_ || n_prev_ == 0) return 0;
-        std::size_t a = 0, b = 0;
+        const std::size_t count = frames_ - committed_;
+        if (count == 0 || path.size() < count) return 0;
+        if (n_prev_ == 0) {
+            std::fill(path.begin(), path.begin() + static_cast<std::ptrdiff_t>(count), viterbi_skipped);
+            return count;
+        }
+        const end_state e = best_end();
+        walk(e, committed_, frames_, path.data(), frames_);
+        return count;
+    }
+
+    /// Incremental mode: fix every frame more than `delay` frames behind the newest one, on the
+    /// current best path, and prune every state whose path disagrees with it, so a committed frame
+    /// never changes.  Frames before the first real one are committed as viterbi_skipped.
+    /// @param[out] fixed  the newly committed frames' candidates, oldest first
+    /// @return frames committed by this call (0 when none is due or `fixed` is too short)
+    std::size_t commit(std::size_t delay, std::span<std::int32_t> fixed) noexcept {
+        if (frames_ <= delay) return 0;
+        const std::size_t upto = frames_ - delay;
+        if (upto <= committed_) return 0;
+        const std::size_t n = upto - committed_;
+        if (fixed.size() < n) return 0;
+        if (n_prev_ == 0) {
+            std::fill(fixed.begin(), fixed.begin() + static_cast<std::ptrdiff_t>(n), viterbi_skipped);
+            committed_ = upto;
+            return n;
+        }
+        const end_state best = best_end();
+        const at_frame want = walk(best, committed_, upto, fixed.data(), newest_real_below(upto));
+        if (want.frame < upto) {
+            // Every surviving state must reach the anchor frame with the same pair (or single).
+            constexpr float inf = std::numeric_limits<float>::infinity();
+            if (single_) {
+                for (std::size_t b = 0; b < n_prev_; ++b)
+                    if (!same(walk({0, b, false}, frames_, frames_, nullptr, want.frame), want)) single_cost_[b] = inf;
+            } else {
+                for (std::size_t a = 0; a < n_prev2_; ++a)
+                    for (std::size_t b = 0; b < n_prev_; ++b) {
+                        float& c = cost_[a * MaxCandidates + b];
+                        if (c < inf && !same(walk({a, b, true}, frames_, frames_, nullptr, want.frame), want)) c = inf;
+                    }
+            }
+        }
+        committed_ = upto;
+        return n;
+    }
+
+private:
+    // A path's end: the newest real frame holds `cur`; when prev_valid, the real frame before it holds `prev`.
+    struct end_state {
+        std::size_t prev = 0, cur = 0;
+        bool prev_valid = false;
+    };
+    // Where a path passes a given real frame (frame stays -1 when it does not).
+    struct at_frame {
+        std::size_t frame = static_cast<std::size_t>(-1);
+        std::size_t prev = 0, cur = 0;
+        bool prev_valid = false;
+    };
+    static bool same(const at_frame& x, const at_frame& y) noexcept {
+        return x.frame == y.frame && x.cur == y.cur && x.prev_valid == y.prev_valid && (!x.prev_valid || x.prev == y.prev);
+    }
+
+    frame_record& record(std::size_t f) noexcept { return storage_[f % storage_.size()]; }
+    const frame_record& record(std::size_t f) const noexcept { return storage_[f % storage_.size()]; }
+
+    std::size_t newest_real_below(std::size_t upto) const noexcept {
+        for (std::size_t f = upto; f-- > committed_;)
+            if (record(f).count > 0) return f;
+        return static_cast<std::size_t>(-1);
+    }
+
+    end_state best_end() const noexcept {
+        end_state e;
         if (single_) {
             for (std::size_t j = 1; j < n_prev_; ++j)
-                if (single_cost_[j] < single_cost_[b]) b = j;
-        } else {
-            float best = std::numeric_limits<float>::infinity();
-            for (std::size_t i = 0; i < n_prev2_; ++i)
-                for (std::size_t j = 0; j < n_prev_; ++j)
-                    if (cost_[i * MaxCandidates + j] < best) {
-                        best = cost_[i * MaxCandidates + j];
-                        a = i;
-                        b = j;
-                    }
+                if (single_cost_[j] < single_cost_[e.cur]) e.cur = j;
+            return e;
         }
-        // Walk back.  At real frame f the path holds `cur`; when prev_valid, the previous real
-        // frame holds `prev` and (prev, cur) is the pair state at f.
-        std::size_t cur = b, prev = a;
-        bool prev_valid = !single_;
+        float best = std::numeric_limits<float>::infinity();
+        for (std::size_t i = 0; i < n_prev2_; ++i)
+            for (std::size_t j = 0; j < n_prev_; ++j)
+                if (cost_[i * MaxCandidates + j] < best) {
+                    best = cost_[i * MaxCandidates + j];
+                    e = {i, j, true};
+                }
+        return e;
+    }
+
+    // Walk back from the newest frame along the path ending in `e`, down to frame `lo`: write the
+    // states of frames [lo, hi) into out[0 .. hi-lo) (when out), and return where the path passes
+    // real frame `anchor` (stopping there when nothing below it is to be written).
+    at_frame walk(end_state e, std::size_t lo, std::size_t hi, std::int32_t* out, std::size_t anchor) const noexcept {
+        at_frame seen;
+        std::size_t cur = e.cur, prev = e.prev;
+        bool prev_valid = e.prev_valid, have = true;
         for (std::size_t f = frames_; f-- > 0;) {
-            const frame_record& r = storage_[f];
-            if (r.count == 0) {
-                path[f] = viterbi_skipped;
+            if (f < lo && f < anchor) break; // nothing left to write or to find (older records may be reused)
+            const frame_record& r = record(f);
+            if (r.count == 0 || !have) {
+                if (out && f >= lo && f < hi) out[f - lo] = viterbi_skipped;
                 continue;
             }
-            path[f] = static_cast<std::int32_t>(cur);
+            if (out && f >= lo && f < hi) out[f - lo] = static_cast<std::int32_t>(cur);
+            if (f == anchor) seen = {f, prev, cur, prev_valid};
             if (!prev_valid) {
-                for (std::size_t g = f; g-- > 0;) path[g] = viterbi_skipped; // nothing before the first real frame
-                break;
+                have = false; // nothing before the first real frame of the path
+                continue;
             }
             const std::uint16_t h = r.from[prev * MaxCandidates + cur];
             if (h != none) {
@@ -180,12 +269,11 @@ public:
                 prev_valid = false;
             }
         }
-        return frames_;
+        return seen;
     }
 
-private:
     std::span<frame_record> storage_;
-    std::size_t frames_ = 0, n_prev_ = 0, n_prev2_ = 0, gap_ = 0;
+    std::size_t frames_ = 0, committed_ = 0, n_prev_ = 0, n_prev2_ = 0, gap_ = 0;
     bool single_ = true;
     bool pair_gap_ = false; ///< the newest pair states span a gap
     float single_cost_[MaxCandidates] = {};

@@ -41,7 +41,7 @@ struct tracker_options {
     lookup_options lookup{};    ///< k hits per frame (default 50)
     bool kinetic_jumps = true;  ///< add each hit's kinetic jump (doubles the candidates)
     float lambda = 1.0f;        ///< weight of Delta(1) against zeta (both pixels)
-    bool second_order = false;  ///< chain with Delta(2) (pairs of candidates as states, §2.3 Eq. 5; batch only)
+    bool second_order = false;  ///< chain with Delta(2) (pairs of candidates as states, §2.3 Eq. 5)
     float lambda2 = 1.0f;       ///< weight of Delta(2) when second_order
     int min_height_px = 12;     ///< a silhouette shorter than this is a failed segmentation: the frame is skipped
     restricted_lookup_options restricted{}; ///< search near the last frame's hits (pool A) with full scans (pool B) now and then
@@ -219,19 +219,20 @@ public:
 
     std::size_t frames() const noexcept { return frames_; }
 
-    /// Batch: the best path over every frame pushed (window >= frames()).
-    /// @param[out] path  frames() entries, viterbi_skipped for skipped frames.  @return entries written
+    /// The best path over the frames not yet committed (batch: every frame; window >= frames()).
+    /// @param[out] path  frames() - committed_frames() entries, viterbi_skipped for skipped frames.
+    /// @return entries written
     std::size_t decode(std::span<std::int32_t> path) const noexcept {
         if (chain2_) return chain2_->decode(path);
         return chain_.decode(path);
     }
-    /// Online (first-order chain; window >= delay + 1): fix the frames more than `delay` behind the
-    /// newest (viterbi::commit), which never change afterwards.  Read their candidates before the
-    /// next push(): the ring keeps only the last `window` frames.
+    /// Online (window >= delay + 1): fix the frames more than `delay` behind the newest
+    /// (viterbi::commit, second_order_viterbi::commit), which never change afterwards.  Read their
+    /// candidates before the next push(): the ring keeps only the last `window` frames.
     /// @param[out] fixed  the newly committed frames' states, oldest first.  @return how many
     std::size_t commit(std::size_t delay, std::span<std::int32_t> fixed) noexcept {
-        if (chain2_) return 0; // the pair-state chain is batch-only
-        return chain_.commit(delay, fixed);
+        const std::size_t n = chain_.commit(delay, fixed); // second order: keeps the unused ring in step
+        return chain2_ ? chain2_->commit(delay, fixed) : n;
     }
     std::size_t committed_frames() const noexcept { return chain_.committed_frames(); }
     const chain& viterbi_chain() const noexcept { return chain_; }
