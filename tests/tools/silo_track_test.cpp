@@ -142,7 +142,7 @@ TEST_CASE("silo-track: a video is segmented then tracked; frames folders too; ov
     make_library_and_walk(lib, masks);
     make_video(masks, dir);
     const std::string common = " -l " + q(lib) + " --quiet --background plate:" + q(dir / "plate.y4m");
-    auto r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --save-masks -o " + q(dir / "v"));
+    auto r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + " --save-masks --save-fitted -o " + q(dir / "v"));
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     nlohmann::json rep = report_of(dir / "v");
     CHECK(rep["input_kind"] == "video");
@@ -152,6 +152,7 @@ TEST_CASE("silo-track: a video is segmented then tracked; frames folders too; ov
     CHECK(rep["per_frame"][0]["number"] == 1); // y4m frames are numbered from 1
     CHECK(rep["mean_iou"].get<double>() > 0.6);
     CHECK(fs::exists(dir / "v" / "masks" / "mask_000030.png"));
+    CHECK(fs::exists(dir / "v" / "fitted" / "fitted_000030.png"));
     // The overlay is drawn over the colour frame, not over the mask.
     silo::io::image8 ov;
     REQUIRE(silo::io::read_image((dir / "v" / "overlays" / "overlay_00000.png").string(), ov));

@@ -97,6 +97,7 @@ void print_help() {
         "  --online-out FILE   print the online lines to FILE instead of stdout\n\n"
         "Outputs:\n"
         "  --save-masks        also write the masks used to OUTDIR/masks/ (mask_NNNNNN.png, by frame number)\n"
+        "  --save-fitted       also write the fitted silhouettes to OUTDIR/fitted/ (fitted_NNNNNN.png, 0/255)\n"
         "  --overlay-on frame|mask  draw the overlays over the input frames (default; colour for video) or\n"
         "                      over the masks (video on stdin, which cannot be read again, always uses masks)\n"
         "  --gltf              also write track.gltf + track.bin (text glTF) beside track.glb\n"
@@ -272,7 +273,7 @@ int main(int argc, char** argv) {
     silo::tracker_options topt;
     silo::spline_options sopt;
     silo::cli::segmentation_options seg_opt;
-    bool quiet = false, smooth = true, online = false, save_masks = false, overlay_on_mask = false;
+    bool quiet = false, smooth = true, online = false, save_masks = false, save_fitted = false, overlay_on_mask = false;
     int forced_kind = -1;
     std::string oracle_path;
     double fps = 0, delay_s = 0.5;
@@ -357,6 +358,8 @@ int main(int argc, char** argv) {
             online_out = v;
         } else if (a == "--save-masks") {
             save_masks = true;
+        } else if (a == "--save-fitted") {
+            save_fitted = true;
         } else if (a == "--overlay-on") {
             const char* v = need();
             if (!v || (std::string(v) != "frame" && std::string(v) != "mask"))
@@ -668,10 +671,13 @@ int main(int argc, char** argv) {
     }
     if (kind == input_kind::masks) overlay_on_mask = true;
     std::vector<double> iou(n, 0.0);
+    std::vector<bool> at_border(n, false); // the silhouette is cut by the image's edge (entering, leaving)
     std::vector<silo::io::image8> sheet;
     const std::size_t sheet_count = std::min<std::size_t>(n, 16);
     if (overlays) std::filesystem::create_directories(out / "overlays", ec);
     if (ec) return silo::cli::fail(tool, "cannot create " + (out / "overlays").string() + ": " + ec.message());
+    if (save_fitted) std::filesystem::create_directories(out / "fitted", ec);
+    if (ec) return silo::cli::fail(tool, "cannot create " + (out / "fitted").string() + ": " + ec.message());
     std::vector<std::uint8_t> fitted;
     silo::io::image8 img;
     silo::cli::progress bar2("overlays", n, quiet || !overlays);
@@ -685,6 +691,17 @@ int main(int argc, char** argv) {
             uni += a || b;
         }
         iou[f] = uni ? double(inter) / double(uni) : 0.0;
+        for (int y = 0; y < height && !at_border[f]; ++y)
+            at_border[f] = mask[std::size_t(y) * width] || mask[std::size_t(y) * width + width - 1];
+        for (int x = 0; x < width && !at_border[f]; ++x)
+            at_border[f] = mask[std::size_t(x)] || mask[std::size_t(height - 1) * width + x];
+        if (save_fitted) {
+            char name[40];
+            std::snprintf(name, sizeof name, "fitted_%06lld.png", static_cast<long long>(log[f].number));
+            if (!silo::io::encode_png(fitted.data(), width, height, 1, width, png) ||
+                !silo::cli::write_file_atomic((out / "fitted" / name).string(), png, err))
+                return silo::cli::fail(tool, err.empty() ? "cannot encode the fitted silhouette of frame " + std::to_string(f) : err);
+        }
         if (!overlays) continue;
         img.width = width;
         img.height = height;
@@ -868,6 +885,7 @@ int main(int argc, char** argv) {
         silo::cli::append_double(rep, l.motion, 6);
         rep += ", \"iou\": ";
         silo::cli::append_double(rep, iou[f], 6);
+        rep += std::string(", \"at_border\": ") + (at_border[f] ? "true" : "false");
         rep += ", \"box\": [";
         silo::cli::append_double(rep, l.report.frame.centre_x, 6);
         rep += ", ";
