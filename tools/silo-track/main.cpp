@@ -90,7 +90,7 @@ void print_help() {
         "  --online            track while the frames arrive (works with '-'): each frame's pose is committed\n"
         "                      --delay after it and never changes; its line (the poses.csv columns) is printed\n"
         "                      once final: at once with --no-smooth, else when the spline blocks around it are\n"
-        "                      complete too (about --block + --block - --overlap frames later, 17 by default).\n"
+        "                      complete too (--block to 2 x --block - --overlap - 1 frames later: 11-16).\n"
         "                      At the end, OUTDIR gets the same files as a batch run (its poses.csv rows equal\n"
         "                      the printed lines).  Either chain (first or --second-order).\n"
         "  --delay SECONDS     commit delay (default 0.5; frames = SECONDS x frame rate)\n"
