@@ -94,7 +94,7 @@ void print_help() {
         "                      At the end, OUTDIR gets the same files as a batch run (its poses.csv rows equal\n"
         "                      the printed lines).  Either chain (first or --second-order).\n"
         "  --delay SECONDS     commit delay (default 0.5; frames = SECONDS x frame rate)\n"
-        "  --online-out FILE   print the online lines to FILE instead of stdout\n\n"
+        "  --online-out FILE   print the online lines to FILE instead of stdout (written as they come)\n\n"
         "Outputs:\n"
         "  --save-masks        also write the masks used to OUTDIR/masks/ (mask_NNNNNN.png, by frame number)\n"
         "  --save-fitted       also write the fitted silhouettes to OUTDIR/fitted/ (fitted_NNNNNN.png, 0/255)\n"
@@ -205,7 +205,6 @@ public:
         local_out_.resize(max_window * d);
         coeffs_.resize(silo::spline_coefficient_count(max_window, d, o));
     }
-    void header() { put(pose_header()); }
     /// raw: committed frames' poses, rows up to `last_real` final (skipped ones interpolated).
     void emit_ready(std::size_t committed, const std::vector<double>& raw, long last_real) {
         while (emitted_ < committed) {
@@ -237,6 +236,7 @@ public:
 private:
     void line(std::size_t f, const double* q) {
         row_.clear();
+        if (emitted_ == 0) row_ = pose_header(); // with the first line: an empty stream prints nothing
         append_pose_row(row_, f, q);
         put(row_);
         ++emitted_;
@@ -466,7 +466,6 @@ int main(int argc, char** argv) {
         online_stream = online_file.get();
     }
     online_lines lines(online_stream, sopt, smooth);
-    if (online) lines.header();
 
     std::vector<frame_log> log;
     std::vector<std::vector<std::uint32_t>> kept_masks;
