@@ -170,6 +170,7 @@ TEST_CASE("silo-track: a video is segmented then tracked; frames folders too; ov
     r = silo::test::run_command(tool("silo-track") + q(dir / "frames") + " -l " + q(lib) + " --quiet --masks --no-overlays -o " +
                                 q(dir / "m"));
     if (r.exit_code == 0) CHECK(report_of(dir / "m")["input_kind"] == "masks");
+    fs::remove_all(dir);
 }
 
 TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal the final poses.csv; a long delay is batch") {
@@ -219,6 +220,7 @@ TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal t
                                 " -o " + q(dir / "x"));
     CHECK(r.exit_code == 2);
     CHECK(r.output.find("--oracle needs the whole clip") != std::string::npos);
+    fs::remove_all(dir);
 }
 
 TEST_CASE("silo-track: a file that is not video, and an empty y4m, are named in the message") {
@@ -239,4 +241,5 @@ TEST_CASE("silo-track: a file that is not video, and an empty y4m, are named in 
         CHECK(r.output.find("stdin") != std::string::npos);
     }
     CHECK(!fs::exists(dir / "o" / "report.json"));
+    fs::remove_all(dir);
 }
