@@ -223,7 +223,7 @@ TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal t
     fs::remove_all(dir);
 }
 
-TEST_CASE("silo-track: a file that is not video, and an empty y4m, are named in the message") {
+TEST_CASE("silo-track: a file that is not video, an empty y4m and frames over 16 Mpixel are named in the message") {
     const fs::path dir = silo::test::fresh_temp_dir("silo-track-badvideo");
     const fs::path lib = dir / "walk.silo";
     auto r = silo::test::run_command(tool("silo-pack") + q(silo::test::source_dir() / "data/mocap/asf-amc/02/02_01.amc") +
@@ -240,6 +240,11 @@ TEST_CASE("silo-track: a file that is not video, and an empty y4m, are named in 
         CHECK(r.exit_code != 0);
         CHECK(r.output.find("stdin") != std::string::npos);
     }
+    // Frames over 16 Mpixel are refused before anything is allocated for them, as silo-segment does.
+    write_text(dir / "huge.y4m", "YUV4MPEG2 W5000 H4000 F25:1 C444\n");
+    r = silo::test::run_command(tool("silo-track") + q(dir / "huge.y4m") + " -l " + q(lib) + " -o " + q(dir / "o"));
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find("huge.y4m: frames of 5000 x 4000 are too large (limit 16 Mpixel)") != std::string::npos);
     CHECK(!fs::exists(dir / "o" / "report.json"));
     fs::remove_all(dir);
 }
