@@ -4,6 +4,7 @@
 #include "segment/synthetic.hpp"
 #include "support.hpp"
 
+#include "silo/io/frame_source.hpp"
 #include "silo/io/image_io.hpp"
 #include "silo/io/mocap_file.hpp"
 #include "silo/io/motion.hpp"
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -170,6 +172,20 @@ TEST_CASE("silo-track: a video is segmented then tracked; frames folders too; ov
     r = silo::test::run_command(tool("silo-track") + q(dir / "frames") + " -l " + q(lib) + " --quiet --masks --no-overlays -o " +
                                 q(dir / "m"));
     if (r.exit_code == 0) CHECK(report_of(dir / "m")["input_kind"] == "masks");
+    // Video through ffmpeg (length unknown until counted), with --start.
+    if (silo::io::find_executable("ffmpeg")) {
+        const std::string enc = "ffmpeg -hide_banner -loglevel error -nostdin -y -i " + q(dir / "clip.y4m") + " -c:v ffv1 " +
+                                q(dir / "clip.mkv");
+        REQUIRE(std::system(enc.c_str()) == 0);
+        r = silo::test::run_command(tool("silo-track") + q(dir / "clip.mkv") + common + " --start 5 --no-overlays -o " + q(dir / "mkv"));
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        rep = report_of(dir / "mkv");
+        CHECK(rep["input_kind"] == "video");
+        CHECK(rep["per_frame"].size() == 25);
+        CHECK(rep["per_frame"][0]["number"] == 6);
+    } else {
+        MESSAGE("ffmpeg not installed: skipping the video-file case");
+    }
     fs::remove_all(dir);
 }
 

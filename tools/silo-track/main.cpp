@@ -430,12 +430,12 @@ int main(int argc, char** argv) {
             known = std::max<std::int64_t>(0, known - seg_opt.start);
             if (seg_opt.frames > 0) known = std::min<std::int64_t>(known, seg_opt.frames);
         }
-        if (known < 0 && src->can_rewind()) { // a video of unknown length: count it
+        if (known < 0 && src->can_rewind()) { // a video of unknown length: count it (from after --start)
             std::int64_t count = 0;
             if (const auto r = src->skip(std::int64_t{1} << 40, count); !r) return silo::cli::fail(tool, r.description());
             if (const auto r = src->rewind(); !r) return silo::cli::fail(tool, r.description());
             if (int rc = silo::cli::skip_frames(tool, *src, seg_opt.start)) return rc;
-            known = std::max<std::int64_t>(0, count - seg_opt.start);
+            known = count;
             if (seg_opt.frames > 0) known = std::min<std::int64_t>(known, seg_opt.frames);
         }
         if (known < 0) known = std::int64_t(topt.second_order ? max_stream_frames_second_order : max_stream_frames);
