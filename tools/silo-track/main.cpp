@@ -17,6 +17,8 @@
 // it is final (see online_lines below).
 #include "common/cli.hpp"
 #include "common/segmentation_pipeline.hpp"
+#include "chain_studies.hpp"
+#include "refine_track.hpp"
 
 #include "silo/body/body_dimensions.hpp"
 #include "silo/body/body_model.hpp"
@@ -80,12 +82,18 @@ void print_help() {
         "  --no-smooth         write the chained poses without spline smoothing\n"
         "  --refine            refine the smoothed track against the masks (paper §2.4, Eq. 6): Nelder-Mead\n"
         "                      over each spline block's offsets and rates of the side-visible joints; slow\n"
+        "                      (batch only; with --refine-evals 600 about 10x the tracking time)\n"
         "  --refine-evals N    energy evaluations per block (default 300)\n"
         "  --block N           spline block length in frames (default 11)\n"
         "  --overlap N         spline block overlap in frames (default 5)\n"
         "  --fps F             frame rate, for --delay and the glTF/BVH timing (default: the video's, else 30)\n"
         "  --oracle TRUTH      research: instead of the chain, pick in every frame the candidate closest to\n"
-        "                      the truth (points20 layout, e.g. silo-render's truth.json): the retrieval's upper bound\n\n"
+        "                      the truth (points20 layout, e.g. silo-render's truth.json): the retrieval's upper bound\n"
+        "  --study-convergence N  research (paper Fig. 13): decode the first-order chain N times, the first\n"
+        "                      frame forced to a random library pose; writes convergence.json (batch only)\n"
+        "  --study-prefixes    research (paper Fig. 14): decode every prefix of the clip alone; writes\n"
+        "                      prefixes.json (batch only)\n"
+        "  --seed S            random seed of --study-convergence (default 1)\n\n"
         "Online:\n"
         "  --online            track while the frames arrive (works with '-'): each frame's pose is committed\n"
         "                      --delay after it and never changes; its line (the poses.csv columns) is printed\n"
@@ -277,7 +285,10 @@ int main(int argc, char** argv) {
     int forced_kind = -1;
     std::string oracle_path;
     double fps = 0, delay_s = 0.5;
-    bool gltf_text = false, overlays = true;
+    bool gltf_text = false, overlays = true, refine = false;
+    silo::refine_options ropt;
+    long study_runs = 0, study_seed = 1;
+    bool study_prefixes = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         bool handled = false;
@@ -387,6 +398,10 @@ int main(int argc, char** argv) {
     if (out_dir.empty()) return silo::cli::usage_error(tool, "missing -o OUTDIR");
     if (sopt.overlap >= sopt.block_length) return silo::cli::usage_error(tool, "--overlap must be smaller than --block");
     if (online && !oracle_path.empty()) return silo::cli::usage_error(tool, "--oracle needs the whole clip: drop --online");
+    if (refine && !smooth) return silo::cli::usage_error(tool, "--refine works on the smoothed track: drop --no-smooth");
+    if (online && refine) return silo::cli::usage_error(tool, "--refine works on the whole clip: drop --online");
+    if (online && (study_runs > 0 || study_prefixes))
+        return silo::cli::usage_error(tool, "--study-convergence and --study-prefixes need the whole clip: drop --online");
     if (!online && !online_out.empty()) return silo::cli::usage_error(tool, "--online-out needs --online");
     if (int rc = silo::cli::finish_segmentation_options(tool, seg_opt)) return rc;
     const auto t_start = clock_type::now();
@@ -595,6 +610,50 @@ int main(int argc, char** argv) {
             log[f].zeta = trk->candidate(f, path[f]).zeta;
         }
     }
+    // Research studies of the chain (batch: every frame's candidates are still in the tracker).
+    std::string study_convergence_json, study_prefixes_json;
+    if (study_runs > 0 || study_prefixes) {
+        silo::cli::chain_tables tables;
+        tables.lambda = topt.lambda;
+        tables.jump_pairs = topt.kinetic_jumps;
+        tables.weights = silo::standard_motion_weights(dims.stature);
+        tables.unary.resize(n);
+        tables.states.resize(n);
+        tables.boxes.resize(n);
+        for (std::size_t f = 0; f < n; ++f) {
+            tables.boxes[f] = log[f].report.frame;
+            if (log[f].report.status != silo::tracker_status::ok) continue;
+            for (std::uint32_t c = 0; c < log[f].report.candidates; ++c) {
+                tables.unary[f].push_back(trk->candidate(f, std::int32_t(c)).zeta);
+                silo::part_motion_state st;
+                silo::compute_motion_state(dims, trk->pose(f, std::int32_t(c)), st, tables.weights);
+                tables.states[f].push_back(st);
+            }
+        }
+        silo::cli::compute_transitions(tables);
+        auto list = [](const auto& v) {
+            std::string r = "[";
+            for (std::size_t i = 0; i < v.size(); ++i) {
+                if (i) r += ", ";
+                silo::cli::append_double(r, double(v[i]), 6);
+            }
+            return r + "]";
+        };
+        if (study_runs > 0) {
+            const auto c = silo::cli::study_convergence(tables, lib, dims, std::size_t(study_runs), std::uint64_t(study_seed));
+            study_convergence_json = "{\"study\": \"convergence (paper Fig. 13)\", \"chain\": \"first order\", \"runs\": " +
+                                     std::to_string(c.runs) + ", \"seed\": " + std::to_string(study_seed) +
+                                     ",\n \"distinct_per_frame\": " + list(c.distinct) +
+                                     ",\n \"distinct_solutions_per_frame\": " + list(c.distinct_paths) +
+                                     ",\n \"agree_with_free_chain_per_frame\": " + list(c.agree) + "}\n";
+        }
+        if (study_prefixes) {
+            const auto p = silo::cli::study_prefixes(tables);
+            study_prefixes_json = "{\"study\": \"end effects (paper Fig. 14)\", \"chain\": \"first order\",\n \"length\": " +
+                                  list(p.length) + ",\n \"changed_frames\": " + list(p.changed) +
+                                  ",\n \"reach\": " + list(p.reach) + "}\n";
+        }
+    }
     std::vector<double> smoothed(n * d, 0.0);
     silo::motion_weights mw = silo::standard_motion_weights(dims.stature);
     silo::part_motion_state prev_state{}, state{};
@@ -623,26 +682,19 @@ int main(int argc, char** argv) {
     t0 = clock_type::now();
     silo::cli::refine_track_report refine_rep;
     if (refine) {
-        std::vector<std::uint8_t> rmask(std::size_t(width) * height);
-        std::string rerr;
-        bool read_failed = false;
+        // The masks the tracker saw (kept run-length encoded), so video input refines as masks do.
+        std::vector<std::uint8_t> rmask(npix);
         silo::cli::progress bar3("refining", n, quiet);
         auto mask_of = [&](std::size_t f) -> silo::mask_view {
             bar3.update(f + 1);
             if (path[f] == silo::viterbi_skipped) return {};
-            if (const auto r = silo::io::read_image(names[f].string(), img, ro); !r || img.width != width || img.height != height) {
-                read_failed = true;
-                rerr = r ? names[f].string() + ": size changed" : r.description();
-                return {};
-            }
-            for (std::size_t i = 0; i < rmask.size(); ++i) rmask[i] = img.pixels[i] > 127 ? 255 : 0;
+            decode_runs(kept_masks[f], rmask);
             return {rmask.data(), width, height};
         };
         smoothed = raw;
         if (!silo::cli::refine_track(dims, smoothed, n, width, height, mask_of, ropt, sopt, refine_rep))
             return silo::cli::fail(tool, "internal error: refinement failed");
         bar3.finish();
-        if (read_failed) return silo::cli::fail(tool, rerr);
     }
     const double t_refine = seconds_since(t0);
     std::vector<silo::pose_vector> final_poses(n);
@@ -819,7 +871,10 @@ int main(int argc, char** argv) {
     silo::cli::append_double(rep, topt.lambda2, 6);
     rep += std::string(", \"smooth\": ") + (smooth ? "true" : "false") + ", \"block\": " + std::to_string(sopt.block_length) +
            ", \"overlap\": " + std::to_string(sopt.overlap) + ", \"oracle\": " + (oracle_path.empty() ? "false" : "true") +
-           ", \"fps\": ";
+           ", \"refine\": " + (refine ? "true" : "false") + ", \"refine_evaluations\": " +
+           std::to_string(ropt.search.max_evaluations) + ", \"restricted\": " + (topt.restricted.enabled ? "true" : "false") +
+           ", \"full_scan_every\": " + std::to_string(topt.restricted.full_scan_every) +
+           ", \"library_neighbours\": " + std::to_string(lib.neighbours().max_neighbours()) + ", \"fps\": ";
     silo::cli::append_double(rep, fps, 6);
     rep += std::string(", \"online\": ") + (online ? "true" : "false");
     if (online) {
@@ -829,6 +884,14 @@ int main(int argc, char** argv) {
                ", \"lines_printed_while_streaming\": " + std::to_string(printed_online);
     }
     rep += "}";
+    if (refine) {
+        rep += ",\n \"refinement\": {\"blocks\": " + std::to_string(refine_rep.blocks) +
+               ", \"evaluations\": " + std::to_string(refine_rep.evaluations) + ", \"mean_zeta_before\": ";
+        silo::cli::append_double(rep, refine_rep.before, 6);
+        rep += ", \"mean_zeta_after\": ";
+        silo::cli::append_double(rep, refine_rep.after, 6);
+        rep += "}";
+    }
     rep += ",\n \"seconds\": {\"read\": ";
     silo::cli::append_double(rep, t_read, 6);
     rep += ", \"track\": ";
@@ -841,7 +904,9 @@ int main(int argc, char** argv) {
     silo::cli::append_double(rep, t_overlay, 6);
     rep += ", \"export\": ";
     silo::cli::append_double(rep, t_export, 6);
-    const double core = t_total_track + t_chain + t_smooth;
+    rep += ", \"refine\": ";
+    silo::cli::append_double(rep, t_refine, 6);
+    const double core = t_total_track + t_chain + t_smooth + t_refine;
     rep += ", \"segment_decode\": ";
     silo::cli::append_double(rep, kind == input_kind::masks ? 0.0 : seg.timings().decode, 6);
     rep += ", \"segment\": ";
