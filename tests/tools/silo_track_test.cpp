@@ -264,3 +264,46 @@ TEST_CASE("silo-track: a file that is not video, an empty y4m and frames over 16
     CHECK(!fs::exists(dir / "o" / "report.json"));
     fs::remove_all(dir);
 }
+
+TEST_CASE("silo-track --refine: the refined track fits the masks better and is scored better; studies write their files") {
+    const fs::path dir = silo::test::fresh_temp_dir("silo-track-refine");
+    const fs::path lib = dir / "walk.silo", masks = dir / "masks";
+    make_library_and_walk(lib, masks);
+    const std::string common = " -l " + q(lib) + " --quiet --no-overlays --frames 22";
+    auto r = silo::test::run_command(tool("silo-track") + q(masks) + common + " -o " + q(dir / "plain"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command(tool("silo-track") + q(masks) + common + " --refine --refine-evals 150 -o " + q(dir / "refined"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const nlohmann::json plain = report_of(dir / "plain"), refined = report_of(dir / "refined");
+    REQUIRE(refined.contains("refinement"));
+    CHECK(refined["settings"]["refine"] == true);
+    CHECK(refined["refinement"]["blocks"] == 3);
+    CHECK(refined["refinement"]["mean_zeta_after"].get<double>() < refined["refinement"]["mean_zeta_before"].get<double>());
+    CHECK(refined["mean_iou"].get<double>() > plain["mean_iou"].get<double>());
+    auto rms = [&](const char* name) {
+        const auto e = silo::test::run_command(tool("silo-eval") + q(dir / name / "points20.json") + " " +
+                                               q(masks / "truth.json") + " --json --frames 0:21");
+        REQUIRE_MESSAGE(e.exit_code == 0, e.output);
+        return nlohmann::json::parse(e.output)["overall"]["horizontal"].get<double>();
+    };
+    const double h_plain = rms("plain"), h_refined = rms("refined");
+    MESSAGE("horizontal RMS, 22 frames: chain " << h_plain << " px, refined " << h_refined << " px");
+    CHECK(h_refined < h_plain);
+
+    r = silo::test::run_command(tool("silo-track") + q(masks) + common +
+                                " --study-convergence 50 --study-prefixes -o " + q(dir / "study"));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const auto conv = nlohmann::json::parse(silo::test::read_text(dir / "study" / "convergence.json"));
+    const auto pre = nlohmann::json::parse(silo::test::read_text(dir / "study" / "prefixes.json"));
+    CHECK(conv["runs"] == 50);
+    REQUIRE(conv["distinct_solutions_per_frame"].size() == 22);
+    CHECK(conv["distinct_solutions_per_frame"][21].get<double>() >= 1);
+    CHECK(conv["distinct_solutions_per_frame"][21].get<double>() <= conv["distinct_solutions_per_frame"][1].get<double>());
+    REQUIRE(pre["reach"].size() == 22);
+    CHECK(pre["reach"][21] == 0); // the whole clip agrees with itself
+    // Batch-only options refuse --online.
+    r = silo::test::run_command(tool("silo-track") + q(masks) + common + " --online --refine -o " + q(dir / "x"));
+    CHECK(r.exit_code != 0);
+    CHECK(r.output.find("--refine") != std::string::npos);
+    fs::remove_all(dir);
+}
