@@ -36,7 +36,7 @@ import sys
 import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from bench_common import ROOT, add_tool_arguments, run, tools_and_library
 CLIPS = [("001-nm-01", "subject 001, normal walk"), ("001-bg-01", "subject 001, carrying a bag"),
          ("001-cl-01", "subject 001, in a coat"), ("002-nm-01", "subject 002, normal walk")]
 PLATE = "001-bkgrd-090.avi"
@@ -44,12 +44,6 @@ CDNET_FIRST, CDNET_FRAMES = 600, 100  # one person in view (frames 600-699)
 COLUMNS = 6
 COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"]
 
-
-def run(cmd):
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if r.returncode != 0:
-        sys.exit("failed: %s\n%s" % (" ".join(cmd), r.stderr))
-    return r.stdout
 
 
 def shared_dir():
@@ -157,8 +151,7 @@ def tile_overlays(picks, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build", default=os.path.join(ROOT, "build"), help="CMake build folder (tools in BUILD/tools)")
-    ap.add_argument("--library", default=os.path.join(ROOT, "out", "quickstart", "default.silo"))
+    add_tool_arguments(ap)
     ap.add_argument("--data", default=None, help="the shared data folder (default: $SILO_SHARED_DIR or ../shared)")
     ap.add_argument("--work", default=None, help="folder for the tracks (default: a temporary one, removed)")
     ap.add_argument("--write", default=None, help="write the Markdown report here (images beside it)")
@@ -170,16 +163,8 @@ def main():
         return 0
     if not shutil.which("ffmpeg"):
         sys.exit("casia_eval: ffmpeg is needed (Debian: apt-get install ffmpeg)")
-    tools = os.path.join(args.build, "tools")
-    for t in ("silo-track", "silo-pack"):
-        if not os.path.exists(os.path.join(tools, t)):
-            sys.exit("%s not found in %s: build first (cmake --build build --target %s)" % (t, tools, t))
-    if not os.path.exists(args.library):
-        os.makedirs(os.path.dirname(args.library), exist_ok=True)
-        print("building the default library %s" % args.library, file=sys.stderr)
-        run([os.path.join(tools, "silo-pack"), os.path.join(ROOT, "data", "mocap"), "-o", args.library, "--quiet"])
+    tools, lib_info = tools_and_library(args, ("silo-track",))
     work = args.work or tempfile.mkdtemp(prefix="silo-casia-")
-    lib_info = json.loads(run([os.path.join(tools, "silo-pack"), "--inspect", args.library]))
     track = os.path.join(tools, "silo-track")
 
     rows, series, picks = [], [], []

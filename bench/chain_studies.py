@@ -21,12 +21,11 @@ solution.
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from bench_common import ROOT, add_tool_arguments, run, tools_and_library
 TRIALS = [
     ("walk 16_15", "data/eval/mocap/asf-amc/16/16_15.amc"),
     ("dance 05_03", "data/eval/mocap/asf-amc/05/05_03.amc"),
@@ -34,12 +33,6 @@ TRIALS = [
 RENDER = ["--frames", "100", "--azimuth", "90", "--figure-height", "150", "--size", "480x240", "--quiet"]
 RUNS = 1000
 
-
-def run(cmd):
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if r.returncode != 0:
-        sys.exit("failed (%d): %s\n%s" % (r.returncode, " ".join(cmd), r.stderr))
-    return r.stdout
 
 
 def line_svg(title, xlabel, ylabel, series, path, log_y=False):
@@ -82,21 +75,12 @@ def line_svg(title, xlabel, ylabel, series, path, log_y=False):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build", default=os.path.join(ROOT, "build"), help="CMake build folder (tools in BUILD/tools)")
-    ap.add_argument("--library", default=os.path.join(ROOT, "out", "quickstart", "default.silo"))
+    add_tool_arguments(ap)
     ap.add_argument("--work", default=None, help="folder for renders and tracks (default: a temporary one)")
     ap.add_argument("--write", default=None, help="write the Markdown report here (plots beside it)")
     args = ap.parse_args()
-    tools = os.path.join(args.build, "tools")
-    for t in ("silo-render", "silo-track", "silo-pack"):
-        if not os.path.exists(os.path.join(tools, t)):
-            sys.exit("%s not found in %s: build first (bash scripts/test.sh, or cmake --build build)" % (t, tools))
-    if not os.path.exists(args.library):
-        os.makedirs(os.path.dirname(args.library), exist_ok=True)
-        print("building the default library %s" % args.library, file=sys.stderr)
-        run([os.path.join(tools, "silo-pack"), os.path.join(ROOT, "data", "mocap"), "-o", args.library, "--quiet"])
+    tools, lib_info = tools_and_library(args, ("silo-render", "silo-track"))
     work = args.work or tempfile.mkdtemp(prefix="silo-chain-studies-")
-    lib_info = json.loads(run([os.path.join(tools, "silo-pack"), "--inspect", args.library]))
 
     results = {}
     for trial, path in TRIALS:

@@ -21,12 +21,11 @@ Needs only python3 (no numpy).
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from bench_common import ROOT, add_tool_arguments, run, tools_and_library
 PAPER = {  # Fig. 8: horizontal, vertical, line of sight (pixels)
     "normal": (1.5, 1.0, 1.9),
     "thin": (1.2, 1.4, 1.9),
@@ -121,31 +120,16 @@ def bar_svg(title, names, series, colors, path):
         f.write("\n".join(out) + "\n")
 
 
-def run(cmd):
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if r.returncode != 0:
-        sys.exit("failed: %s\n%s" % (" ".join(cmd), r.stderr))
-    return r.stdout
-
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build", default=os.path.join(ROOT, "build"), help="CMake build folder (tools in BUILD/tools)")
-    ap.add_argument("--library", default=os.path.join(ROOT, "out", "quickstart", "default.silo"))
+    add_tool_arguments(ap)
     ap.add_argument("--work", default=None, help="folder for renders and tracks (default: a temporary one)")
     ap.add_argument("--write", default=None, help="write the Markdown report here")
     ap.add_argument("--reuse", action="store_true", help="with --work: keep renders and tracks already there")
     args = ap.parse_args()
-    tools = os.path.join(args.build, "tools")
-    for t in ("silo-render", "silo-track", "silo-eval", "silo-pack"):
-        if not os.path.exists(os.path.join(tools, t)):
-            sys.exit("%s not found in %s: build first (bash scripts/test.sh, or cmake --build build)" % (t, tools))
-    if not os.path.exists(args.library):
-        os.makedirs(os.path.dirname(args.library), exist_ok=True)
-        print("building the default library %s" % args.library, file=sys.stderr)
-        run([os.path.join(tools, "silo-pack"), os.path.join(ROOT, "data", "mocap"), "-o", args.library, "--quiet"])
+    tools, lib_info = tools_and_library(args, ("silo-render", "silo-track", "silo-eval"))
     work = args.work or tempfile.mkdtemp(prefix="silo-synthetic-")
-    lib_info = json.loads(run([os.path.join(tools, "silo-pack"), "--inspect", args.library]))
 
     results = {}  # (trial, condition, tracker) -> eval json
     fps = {}
