@@ -52,9 +52,10 @@ TEST_CASE("bench: silo-bench --quick --stage scan --json reports the scan and th
     CHECK(table["columns"][0] == "views");
     REQUIRE(table["rows"].size() == 1);
     CHECK(table["rows"][0][0].get<double>() == 2000);
-    // The extension point: a planned stage without a function yet is reported, not dropped.
+    // refine and threads, like track, need a library and say so.
     CHECK(j["stages"][2]["name"] == "refine");
-    CHECK(j["stages"][2]["status"] == "missing");
+    CHECK(j["stages"][2]["status"] == "skipped");
+    CHECK(j["stages"][2]["note"].get<std::string>().find("--library") != std::string::npos);
     // A stage that needs a library says so instead of failing.
     CHECK(j["stages"][1]["name"] == "track");
     CHECK(j["stages"][1]["status"] == "skipped");

@@ -185,3 +185,40 @@ TEST_CASE("restricted lookup: on a walk not in the library it keeps most of the 
     CHECK(mean >= 0.8);
     CHECK(examined / double(frames.size()) <= 0.35);
 }
+
+TEST_CASE("restricted lookup: seeds from the pool's best seed_hits reach further than from the k returned") {
+    const auto b = build("data/mocap/asf-amc/02/02_01.amc", 0.03, 32, 0.15, 36);
+    const silo::pose_library_view& lib = b->view;
+    const std::size_t k = 50;
+    std::vector<std::byte> ws(silo::lookup_workspace_bytes(lib.views().size()));
+    const auto frames = clip("data/eval/mocap/asf-amc/16/16_15.amc", 4, 40, 90.0);
+    double recall[2] = {}, examined[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        silo::restricted_lookup_options ro;
+        ro.enabled = true;
+        ro.seed_hits = i == 0 ? 50 : 200;
+        std::vector<std::byte> storage(silo::restricted_lookup_storage_bytes(lib.views().size(), k, 32, ro));
+        silo::restricted_lookup rl;
+        REQUIRE(rl.init(lib, k, storage, ro));
+        observer ob;
+        for (std::size_t f = 0; f < frames.size(); ++f) {
+            REQUIRE(ob.observe(frames[f]));
+            silo::lookup_options lo;
+            std::vector<silo::lookup_hit> linear(k), restricted(k);
+            linear.resize(silo::lookup_scan(*ob.obs, lib.views(), ws, linear, lo));
+            silo::restricted_lookup_report r;
+            restricted.resize(rl.search(*ob.obs, ws, restricted, lo, &r));
+            REQUIRE(restricted.size() <= k); // seed_hits are remembered, k returned
+            if (f == 0) {
+                CHECK(same_hits(linear, restricted)); // a full scan: the first k of the best 200 are the top k
+                continue;
+            }
+            examined[i] += double(r.examined) / double(lib.views().size());
+            for (const auto& h : restricted)
+                recall[i] += std::any_of(linear.begin(), linear.end(), [&](const silo::lookup_hit& l) { return l.view == h.view; }) ? 1.0 / double(k) : 0.0;
+        }
+    }
+    MESSAGE("seed_hits 50 -> 200: recall " << recall[0] / 39 << " -> " << recall[1] / 39 << ", examined " << examined[0] / 39 << " -> " << examined[1] / 39);
+    CHECK(recall[1] >= recall[0]);
+    CHECK(examined[1] > examined[0]);
+}

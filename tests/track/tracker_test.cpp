@@ -235,3 +235,57 @@ TEST_CASE("tracker: a clip of the library's own trial is tracked to within a few
     MESSAGE("09_06 in-library RMS per image axis: " << rms << " px over " << n << " frames");
     CHECK(rms < 4.0);
 }
+
+TEST_CASE("tracker: push_looked_up with lookups done elsewhere (as batch_lookup's threads do) chains the same path as push") {
+    const test_library& lib = library_09_06();
+    silo::io::motion m;
+    REQUIRE(silo::io::read_mocap_file((silo::test::source_dir() / "data/eval/mocap/asf-amc/16/16_15.amc").string(), m, {}));
+    silo::io::mocap_landmark_map map;
+    std::string err;
+    REQUIRE(silo::io::map_landmarks(m, map, err));
+    std::vector<silo::landmark_set> lms;
+    silo::io::motion_landmarks(m, map, lms);
+    std::vector<silo::pose_vector> poses;
+    silo::io::retarget_frames(silo::standard_body_dimensions(), lms, poses);
+    const int w = 320, h = 240;
+    std::vector<std::vector<std::uint8_t>> masks;
+    for (std::size_t i = 0; i < poses.size() && masks.size() < 30; i += 4) {
+        silo::pose_vector q = poses[i];
+        q[silo::index(silo::pose_parameter::torso_yaw)] = 1.2;
+        q[silo::index(silo::pose_parameter::image_tx)] = 160;
+        q[silo::index(silo::pose_parameter::image_ty)] = 120;
+        q[silo::index(silo::pose_parameter::image_scale)] = 140.0 / 1.75;
+        masks.push_back(masks.size() == 7 ? std::vector<std::uint8_t>(std::size_t(w) * h, 0) : render_pose(q, w, h));
+    }
+    const std::size_t n = masks.size();
+    using tracker_t = silo::tracker<128>;
+    for (const bool second : {false, true}) {
+        CAPTURE(second);
+        silo::tracker_options o;
+        o.second_order = second;
+        if (second) o.lookup.hits = o.lookup.min_hits = 20;
+        std::vector<std::byte> storage(tracker_t::storage_bytes(w, h, lib.view.views().size(), n, o));
+        auto a = std::make_unique<tracker_t>(), b = std::make_unique<tracker_t>();
+        REQUIRE(a->init(lib.view, silo::standard_body_dimensions(), w, h, n, storage, o) == silo::tracker_status::ok);
+        std::vector<std::int32_t> pa(n), pb(n);
+        std::vector<silo::tracker_frame_report> ra;
+        for (const auto& mk : masks) ra.push_back(a->push({mk.data(), w, h}));
+        REQUIRE(a->decode(pa) == n);
+        std::vector<std::byte> storage2(storage.size());
+        REQUIRE(b->init(lib.view, silo::standard_body_dimensions(), w, h, n, storage2, o) == silo::tracker_status::ok);
+        std::vector<std::byte> ows(silo::observe_workspace_bytes(w, h)), lws(silo::lookup_workspace_bytes(lib.view.views().size()));
+        auto obs = std::make_unique<silo::observed_silhouette>();
+        const silo::lookup_options lo = b->lookup_options_used();
+        for (std::size_t f = 0; f < n; ++f) {
+            std::vector<silo::lookup_hit> hits(lo.hits);
+            const auto ds = silo::observe_silhouette({masks[f].data(), w, h}, ows, *obs);
+            hits.resize(ds == silo::describe_status::ok ? silo::lookup_scan(*obs, lib.view.views(), lws, hits, lo) : 0);
+            const auto r = b->push_looked_up(ds, *obs, hits, std::uint32_t(lib.view.views().size()));
+            CHECK(r.status == ra[f].status);
+            CHECK(r.candidates == ra[f].candidates);
+        }
+        REQUIRE(b->decode(pb) == n);
+        CHECK(pa == pb);
+        CHECK(pa[7] == silo::viterbi_skipped);
+    }
+}

@@ -13,7 +13,9 @@
 // Timings are CPU time of this thread (CLOCK_THREAD_CPUTIME_ID), best of
 // several runs: "on one core", and a busy machine does not stretch them
 // (its caches and memory bus are still shared).
+#include "common/batch_lookup.hpp"
 #include "common/cli.hpp"
+#include "silo-track/refine_track.hpp"
 
 #include "silo/features/distance_transform.hpp"
 #include "silo/features/silhouette_descriptor.hpp"
@@ -822,6 +824,127 @@ void stage_track(context& c, stage_report& r) {
              "pool B every 10 frames";
 }
 
+double wall_now() {
+    timespec ts{};
+    ::clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Chained poses of a pushed clip: decode, skipped frames filled (n x 38).
+template <class Tracker>
+bool decoded_poses(const Tracker& trk, std::size_t n, std::vector<double>& raw) {
+    const std::size_t d = silo::pose_parameter_count;
+    std::vector<std::int32_t> path(n);
+    if (trk.decode(path) != n) return false;
+    raw.assign(n * d, 0.0);
+    for (std::size_t f = 0; f < n; ++f)
+        if (path[f] != silo::viterbi_skipped) {
+            const silo::pose_vector q = trk.pose(f, path[f]);
+            for (std::size_t j = 0; j < d; ++j) raw[f * d + j] = q[int(j)];
+        }
+    silo::fill_skipped_poses(path, raw);
+    return true;
+}
+
+// End-to-end with refinement (silo-track --refine --refine-evals 600): push + decode + smoothing +
+// refine_track (which fits the splines itself), first- and second-order chains, linear lookup.
+void stage_refine(context& c, stage_report& r) {
+    std::vector<std::vector<std::uint8_t>> masks;
+    if (!clip_for_tracking(c, r, masks)) return;
+    const silo::pose_library_view& lib = c.library;
+    const std::size_t n = masks.size(), d = silo::pose_parameter_count;
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    using tracker_t = silo::tracker<128>;
+    r.table_title = "tracker push + decode + smoothing + refinement (600 evaluations a block), masks in memory";
+    r.columns = {"second_order", "hits", "frames_per_s", "ms_per_frame", "refine_ms_per_frame", "zeta_before_px", "zeta_after_px"};
+    silo::refine_options ro;
+    ro.search.max_evaluations = 600;
+    const silo::spline_options so{};
+    for (const int mode : {0, 1}) {
+        silo::tracker_options o;
+        o.second_order = mode == 1;
+        if (o.second_order) o.lookup.hits = o.lookup.min_hits = 30;
+        std::vector<std::byte> storage(tracker_t::storage_bytes(bench_w, bench_h, lib.views().size(), n, o));
+        auto trk = std::make_unique<tracker_t>();
+        std::vector<double> raw, coeffs(silo::spline_coefficient_count(n, d)), smoothed(n * d);
+        silo::cli::refine_track_report rep;
+        bool ok = true;
+        double t_refine = 1e30;
+        const double s = best_seconds(
+            [&] {
+                ok = ok && trk->init(lib, dims, bench_w, bench_h, n, storage, o) == silo::tracker_status::ok;
+                for (const auto& m : masks) trk->push({m.data(), bench_w, bench_h});
+                ok = ok && decoded_poses(*trk, n, raw);
+                ok = ok && silo::smooth_poses(raw, n, coeffs, smoothed) == silo::spline_status::ok;
+                const double t0 = cpu_now();
+                ok = ok && silo::cli::refine_track(dims, raw, n, bench_w, bench_h,
+                                                   [&](std::size_t f) { return silo::mask_view(masks[f].data(), bench_w, bench_h); }, ro, so, rep);
+                t_refine = std::min(t_refine, cpu_now() - t0);
+            },
+            1, 0);
+        if (!ok) {
+            r.status = "failed";
+            return;
+        }
+        r.rows.push_back({dbl(o.second_order), dbl(o.lookup.hits), dbl(n) / s, 1e3 * s / dbl(n), 1e3 * t_refine / dbl(n), rep.before, rep.after});
+        r.add(std::string(o.second_order ? "second_order" : "first_order") + "_refined_fps", dbl(n) / s, "frames/s");
+    }
+    r.add("fps", r.rows[0][2], "frames/s");
+    r.note = std::string(bench_clip) + " rendered in-process (side view, 150 px, 320 x 240, " + std::to_string(n) +
+             " frames); linear lookup; refinement as silo-track --refine --refine-evals 600 (CPU time of one thread, one run)";
+}
+
+// Batch tracking with the lookups on 1 and 2 threads (tools/common/batch_lookup.hpp), chain on the
+// caller's thread.  Wall time (several threads), best of 3.
+void stage_threads(context& c, stage_report& r) {
+    std::vector<std::vector<std::uint8_t>> masks;
+    if (!clip_for_tracking(c, r, masks)) return;
+    const silo::pose_library_view& lib = c.library;
+    const std::size_t n = masks.size();
+    const silo::body_dimensions dims = silo::standard_body_dimensions();
+    using tracker_t = silo::tracker<128>;
+    r.table_title = "batch tracking, lookups (observe + linear scan) on N threads, chain + decode on one; wall time";
+    r.columns = {"second_order", "threads", "frames_per_s", "ms_per_frame", "speedup", "same_path_as_push"};
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    for (const int mode : {0, 1}) {
+        silo::tracker_options o;
+        o.second_order = mode == 1;
+        if (o.second_order) o.lookup.hits = o.lookup.min_hits = 30;
+        std::vector<std::byte> storage(tracker_t::storage_bytes(bench_w, bench_h, lib.views().size(), n, o));
+        auto trk = std::make_unique<tracker_t>();
+        std::vector<std::int32_t> ref(n), path(n);
+        if (trk->init(lib, dims, bench_w, bench_h, n, storage, o) != silo::tracker_status::ok) {
+            r.status = "failed";
+            return;
+        }
+        for (const auto& m : masks) trk->push({m.data(), bench_w, bench_h});
+        trk->decode(ref);
+        double one = 0;
+        for (const unsigned threads : {1u, 2u}) {
+            silo::cli::batch_lookup bl(lib, bench_w, bench_h, threads, 32, trk->lookup_options_used());
+            double best = 1e30;
+            bool same = true;
+            for (int rep = 0; rep < (c.opt.quick ? 1 : 3); ++rep) {
+                const double t0 = wall_now();
+                trk->init(lib, dims, bench_w, bench_h, n, storage, o);
+                silo::cli::track_batch(*trk, bl, n, [&](std::size_t f) { return silo::mask_view(masks[f].data(), bench_w, bench_h); },
+                                       [](std::size_t, const silo::tracker_frame_report&) {});
+                trk->decode(path);
+                best = std::min(best, wall_now() - t0);
+                same = same && path == ref;
+            }
+            if (threads == 1) one = best;
+            r.rows.push_back({dbl(o.second_order), dbl(threads), dbl(n) / best, 1e3 * best / dbl(n), one / best, dbl(same)});
+            r.add(std::string(o.second_order ? "second_order" : "first_order") + "_threads_" + std::to_string(threads) + "_fps", dbl(n) / best,
+                  "frames/s");
+            if (!same) r.note += "PATH DIFFERS from tracker::push; ";
+        }
+    }
+    r.note += std::string(bench_clip) + " rendered in-process (side view, 150 px, 320 x 240, " + std::to_string(n) +
+              " frames); blocks of 32 frames; wall time includes waiting for a core on a loaded machine (" + std::to_string(hw) +
+              " hardware threads)";
+}
+
 // --- OpenCV peers (bench/opencv_peers.py), attached to the segment and distance stages ----
 
 std::string shell_quote(const std::string& s) {
@@ -927,8 +1050,8 @@ const std::vector<stage_def>& stage_table() {
         {"smooth", "spline smoothing of the chosen poses", stage_smooth},
         {"restricted", "restricted search on a rendered walk: views examined, recall of the linear top 50", stage_restricted},
         {"track", "end-to-end tracking frames/s, 320 x 240, refinement off", stage_track},
-        // Pose refinement: write stage_refine and put it here.
-        {"refine", "pose refinement (paper section 2.4)", nullptr},
+        {"refine", "end-to-end tracking frames/s with refinement (600 evaluations a block)", stage_refine},
+        {"threads", "batch tracking with the lookups on 1 and 2 threads", stage_threads},
     };
     return t;
 }

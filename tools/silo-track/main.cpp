@@ -78,7 +78,7 @@ void print_help() {
         "  --lambda2 L         weight of the velocity-change term (default 1)\n"
         "  --restricted        search only near the last frame's hits (the library's neighbour table, paper Fig. 5),\n"
         "                      with a whole-library scan every --full-every frames and when the match turns poor\n"
-        "  --full-every N      with --restricted: whole-library scan every N frames (default 10, 0 = only to recover)\n"
+        "  --full-every N      with --restricted: whole-library scan every N frames (default 0 = only to start or recover)\n"
         "  --no-smooth         write the chained poses without spline smoothing\n"
         "  --refine            refine the smoothed track against the masks (paper §2.4, Eq. 6): Nelder-Mead\n"
         "                      over each spline block's offsets and rates of the side-visible joints; slow\n"

@@ -4,7 +4,11 @@
 // What: `restricted_lookup` remembers the views the last frame returned.  A new
 //   frame scans pool A only: for every remembered view (pose p, azimuth a), the
 //   views of p and of p's neighbours (the library's NBRS table) at azimuths
-//   a - s .. a + s of the same elevation ring (s = azimuth_steps).  Pool B, the
+//   a - s .. a + s of the same elevation ring (s = azimuth_steps).  The views
+//   remembered are the scanned pool's best `seed_hits` (default 200), more than
+//   the k returned: seeding from the top 50 alone lets a region of look-alikes
+//   that drops out of one frame's top 50 never come back (measured on the
+//   held-out walk: recall of the linear top 50 0.88 -> 0.92 at K 64, 100 mm).  Pool B, the
 //   whole library, runs instead when there is nothing to start from (first
 //   frame, after lose_track()), every `full_scan_every` frames, and in
 //   addition to pool A when pool A's best forward chamfer is worse than
@@ -33,9 +37,10 @@ namespace silo {
 
 struct restricted_lookup_options {
     bool enabled = false;               ///< off: every frame scans the whole library (lookup_scan)
-    std::uint32_t full_scan_every = 10; ///< pool B every N frames (0: only to start, recover or after lose_track())
+    std::uint32_t full_scan_every = 0;  ///< pool B every N frames (0: only to start, recover or after lose_track())
     float poor_match_ratio = 1.5f;      ///< pool B too when pool A's best chamfer > this x its running mean (0: never)
     std::uint32_t azimuth_steps = 1;    ///< pool A azimuths: each remembered view's +- this many steps
+    std::uint32_t seed_hits = 200;      ///< views remembered as the next frame's seeds (the pool's best; at least the k returned)
 };
 
 struct restricted_lookup_report {
@@ -47,13 +52,21 @@ struct restricted_lookup_report {
 
 /// Caller bytes for a library of `views` views, up to `max_hits` remembered hits and a neighbour
 /// table of `max_neighbours` slots per pose (disabled: only the remembered hits).
+constexpr std::size_t restricted_lookup_seed_count(std::size_t max_hits, const restricted_lookup_options& o) noexcept {
+    return o.enabled ? std::max<std::size_t>(max_hits, o.seed_hits) : max_hits;
+}
+
 constexpr std::size_t restricted_lookup_storage_bytes(std::size_t views, std::size_t max_hits, std::size_t max_neighbours,
                                                       const restricted_lookup_options& o) noexcept {
+    const std::size_t seeds = restricted_lookup_seed_count(max_hits, o);
+    const std::size_t all_views = views;
     if (!o.enabled) views = max_neighbours = 0;
     const std::size_t azimuth_steps = o.enabled ? o.azimuth_steps : 0;
-    const std::size_t poses = max_hits * (1 + max_neighbours);
-    return 4 * 64 + max_hits * sizeof(std::uint32_t) + (views + 63) / 64 * sizeof(std::uint64_t) + poses * sizeof(std::uint32_t) +
-           poses * (2 * azimuth_steps + 1) * sizeof(view_range);
+    const std::size_t poses = seeds * (1 + max_neighbours);
+    // Ranges are runs of distinct views: never more than the views themselves.
+    const std::size_t ranges = o.enabled ? std::min(poses * (2 * azimuth_steps + 1), all_views) : seeds;
+    return 5 * 64 + seeds * sizeof(std::uint32_t) + (o.enabled ? seeds * sizeof(lookup_hit) : 0) + (views + 63) / 64 * sizeof(std::uint64_t) +
+           poses * sizeof(std::uint32_t) + ranges * sizeof(view_range);
 }
 
 class restricted_lookup {
@@ -67,6 +80,7 @@ public:
         lib_ = lib;
         opt_ = o;
         max_hits_ = max_hits;
+        seeds_cap_ = restricted_lookup_seed_count(max_hits, o);
         vpp_ = lib.views_per_pose();
         // Azimuth ring: the leading directions at direction 0's elevation (the builder writes
         // elevation-major rings); anything else is treated as one ring.
@@ -81,13 +95,15 @@ public:
             p += bytes;
             return r;
         };
-        prev_ = reinterpret_cast<std::uint32_t*>(take(max_hits * sizeof(std::uint32_t)));
+        prev_ = reinterpret_cast<std::uint32_t*>(take(seeds_cap_ * sizeof(std::uint32_t)));
+        seed_hits_ = o.enabled ? std::span<lookup_hit>(reinterpret_cast<lookup_hit*>(take(seeds_cap_ * sizeof(lookup_hit))), seeds_cap_)
+                               : std::span<lookup_hit>{};
         mark_words_ = o.enabled ? (lib.views().size() + 63) / 64 : 0;
         marks_ = reinterpret_cast<std::uint64_t*>(take(mark_words_ * sizeof(std::uint64_t)));
         std::fill(marks_, marks_ + mark_words_, std::uint64_t{0});
-        touched_cap_ = max_hits * (1 + k);
+        touched_cap_ = seeds_cap_ * (1 + k);
         touched_ = reinterpret_cast<std::uint32_t*>(take(touched_cap_ * sizeof(std::uint32_t)));
-        ranges_cap_ = touched_cap_ * (o.enabled ? 2 * std::size_t(o.azimuth_steps) + 1 : 1);
+        ranges_cap_ = o.enabled ? std::min(touched_cap_ * (2 * std::size_t(o.azimuth_steps) + 1), lib.views().size()) : touched_cap_;
         ranges_ = reinterpret_cast<view_range*>(take(ranges_cap_ * sizeof(view_range)));
         prev_n_ = 0;
         since_full_ = 0;
@@ -151,30 +167,52 @@ public:
                        const lookup_options& lo, restricted_lookup_report* report = nullptr) noexcept {
         restricted_lookup_report r;
         const auto views = lib_.views();
+        // Enabled: scan into the seed buffer (the pool's best seed_hits), return its first lo.hits.
+        const std::size_t k = std::min({lo.hits, out.size(), max_hits_});
+        lookup_options so = lo;
+        std::span<lookup_hit> dst = out;
+        if (opt_.enabled) {
+            so.hits = seeds_cap_;
+            so.min_hits = std::max(lo.min_hits, seeds_cap_);
+            dst = seed_hits_;
+        }
         std::size_t n = 0;
         bool full = !opt_.enabled || prev_n_ == 0 || (opt_.full_scan_every && since_full_ + 1 >= opt_.full_scan_every);
         if (!full) {
             const std::span<const view_range> pool = pool_of({prev_, prev_n_});
             r.pool_a_views = static_cast<std::uint32_t>(pool_views_);
             r.examined = r.pool_a_views;
-            n = lookup_scan(obs, views, pool, workspace, out, lo);
-            const float best = best_chamfer(out.first(n));
+            n = lookup_scan(obs, views, pool, workspace, dst, so);
+            const float best = best_chamfer(dst.first(std::min(n, k)));
             if (n == 0 || (opt_.poor_match_ratio > 0 && mean_best_ > 0 && best > opt_.poor_match_ratio * mean_best_)) {
                 full = true;
                 r.recovered = true;
             }
         }
         if (full) {
-            n = lookup_scan(obs, views, workspace, out, lo);
+            n = lookup_scan(obs, views, workspace, dst, so);
             r.examined += static_cast<std::uint32_t>(views.size());
             r.full_scan = true;
             since_full_ = 0;
         } else {
             ++since_full_;
         }
-        // Remember this frame's hits as the next frame's seeds, and track the typical best match.
-        prev_n_ = std::min(n, max_hits_);
-        for (std::size_t i = 0; i < prev_n_; ++i) prev_[i] = out[i].view;
+        // Remember the best seed_hits as the next frame's seeds, and track the typical best match.
+        prev_n_ = std::min(n, seeds_cap_);
+        for (std::size_t i = 0; i < prev_n_; ++i) prev_[i] = dst[i].view;
+        if (opt_.enabled) {
+            // The k returned: rank order within the scanned pool, as a lookup of k hits would give
+            // (lo's rank-fraction cut applies beyond min_hits).
+            std::size_t m = 0;
+            const std::size_t kmin = std::min(lo.min_hits, k);
+            for (std::size_t i = 0; i < n && m < k; ++i) {
+                if (m >= kmin && lo.max_rank_fraction < 1.0 &&
+                    double(dst[i].rank_sum) > lo.max_rank_fraction * 2.0 * double(r.full_scan ? views.size() : r.pool_a_views))
+                    break;
+                out[m++] = dst[i];
+            }
+            n = m;
+        }
         if (n) {
             const float best = best_chamfer(out.first(n));
             mean_best_ = mean_best_ > 0 ? 0.9f * mean_best_ + 0.1f * best : best;
@@ -195,7 +233,8 @@ private:
 
     pose_library_view lib_{};
     restricted_lookup_options opt_{};
-    std::size_t max_hits_ = 0, vpp_ = 1, ring_ = 1;
+    std::size_t max_hits_ = 0, seeds_cap_ = 0, vpp_ = 1, ring_ = 1;
+    std::span<lookup_hit> seed_hits_{};
     std::uint32_t* prev_ = nullptr;
     std::size_t prev_n_ = 0;
     std::uint64_t* marks_ = nullptr;

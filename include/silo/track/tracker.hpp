@@ -150,9 +150,45 @@ public:
             return r;
         }
         const describe_status ds = observe_silhouette(mask, observe_ws_, *obs_);
-        r.frame = obs_->frame;
+        if (ds != describe_status::ok || obs_->frame.height < opt_.min_height_px) return chain_frame(ds, *obs_, {}, r);
+        lookup_options lo = lookup_options_used();
+        restricted_lookup_report rr;
+        const std::size_t nh = search_.search(*obs_, lookup_ws_, hits_, lo, &rr);
+        r.examined = rr.examined;
+        r.full_scan = rr.full_scan;
+        return chain_frame(ds, *obs_, hits_.first(nh), r);
+    }
+
+    /// The lookup push() runs (k hits; with kinetic jumps at most MaxCandidates / 2).
+    lookup_options lookup_options_used() const noexcept {
+        lookup_options lo = opt_.lookup;
+        lo.hits = k_;
+        lo.min_hits = std::min(lo.min_hits, k_);
+        return lo;
+    }
+
+    /// Batch with the lookups done elsewhere (other threads: observe_silhouette + lookup_scan with
+    /// lookup_options_used() per frame, which do not depend on each other without options.restricted):
+    /// chain one frame from its observation and hits, as push() would.  Allocation-free.
+    /// @param[in] ds  what observe_silhouette returned for the frame (not ok: the frame is skipped)
+    tracker_frame_report push_looked_up(describe_status ds, const observed_silhouette& obs, std::span<const lookup_hit> hits,
+                                        std::uint32_t examined) noexcept {
+        tracker_frame_report r;
+        if (frames_ - chain_.committed_frames() + 1 > window_) {
+            r.status = tracker_status::capacity_exceeded;
+            return r;
+        }
+        r.examined = examined;
+        r.full_scan = examined >= lib_.views().size();
+        return chain_frame(ds, obs, hits.first(std::min(hits.size(), k_)), r);
+    }
+
+private:
+    tracker_frame_report chain_frame(describe_status ds, const observed_silhouette& obs, std::span<const lookup_hit> hits,
+                                     tracker_frame_report& r) noexcept {
+        r.frame = obs.frame;
         track_candidate* c = cands_ + (frames_ % window_) * MaxCandidates;
-        if (ds != describe_status::ok || obs_->frame.height < opt_.min_height_px) {
+        if (ds != describe_status::ok || obs.frame.height < opt_.min_height_px) {
             search_.lose_track();
             chain_.push_skip();
             if (chain2_) chain2_->push_skip();
@@ -160,20 +196,14 @@ public:
             r.status = tracker_status::skipped;
             return r;
         }
-        lookup_options lo = opt_.lookup;
-        lo.hits = k_;
-        lo.min_hits = std::min(lo.min_hits, k_);
-        restricted_lookup_report rr;
-        const std::size_t nh = search_.search(*obs_, lookup_ws_, hits_, lo, &rr);
-        r.examined = rr.examined;
-        r.full_scan = rr.full_scan;
+        const std::size_t nh = hits.size();
         std::size_t n = 0;
         float unary[MaxCandidates];
         part_motion_state* st = states_[cur_ % 3];
         float best = 1e30f;
         for (std::size_t i = 0; i < nh; ++i) {
-            track_candidate base = place_view(lib_, hits_[i].view, obs_->frame);
-            base.zeta = silhouette_mismatch_px(*obs_, lib_.views()[hits_[i].view], hits_[i].chamfer);
+            track_candidate base = place_view(lib_, hits[i].view, obs.frame);
+            base.zeta = silhouette_mismatch_px(obs, lib_.views()[hits[i].view], hits[i].chamfer);
             best = std::min(best, base.zeta);
             for (int j = 0; j < (opt_.kinetic_jumps ? 2 : 1) && n < MaxCandidates; ++j) {
                 track_candidate cj = base;
@@ -217,6 +247,7 @@ public:
         return r;
     }
 
+public:
     std::size_t frames() const noexcept { return frames_; }
 
     /// The best path over the frames not yet committed (batch: every frame; window >= frames()).

@@ -43,8 +43,8 @@ struct library_build_options {
     silo::body_shape shape = silo::body_shape::normal;
     unsigned threads = 0;
     std::string asf_path; ///< skeleton for AMC inputs that have none beside them
-    unsigned neighbours = 16;            ///< K of the NBRS table (0: no table)
-    double neighbour_threshold_m = 0.10; ///< largest RMS distance of a neighbour (metres)
+    unsigned neighbours = 128;           ///< K of the NBRS table (0: no table; 128 x 4 bytes a pose, BENCHMARKS.md)
+    double neighbour_threshold_m = 0.15; ///< largest RMS distance of a neighbour (metres)
     /// Called now and then with (stage, done, total); stage is "reading", "pruning" or "rendering".
     std::function<void(const char*, std::size_t, std::size_t)> progress;
 };
