@@ -770,7 +770,7 @@ void stage_restricted(context& c, stage_report& r) {
     r.add("neighbour_threshold_mm", lib.neighbours().threshold_m() * 1000.0, "");
     r.note = std::string(bench_clip) + " rendered in-process (as silo-render --in-place: side view, 150 px, 320 x 240, " + std::to_string(masks.size()) +
              " frames); recall = |restricted top 50 & linear top 50| / 50 over frames 2.., candidate recall = share of the "
-             "linear top 50 inside pool A; azimuths +-1; poor-match recovery at 1.5x the running best chamfer" +
+             "linear top 50 inside a pool built from the 50 returned hits (the search seeds from its best seed_hits, so its real pool is larger); azimuths +-1; poor-match recovery at 1.5x the running best chamfer" +
              (lib.neighbours().empty() ? "; the library has NO neighbour table (pool A = the hit poses only)" : "");
 }
 
@@ -821,7 +821,7 @@ void stage_track(context& c, stage_report& r) {
     r.add("fps", r.rows[0][3], "frames/s");
     r.note = std::string(bench_clip) + " rendered in-process (as silo-render --in-place: side view, 150 px, 320 x 240, " + std::to_string(n) +
              " frames); refinement off; from masks (segmentation not included: see the segment stage); restricted: "
-             "pool B every 10 frames";
+             "pool B only to start or recover (the default)";
 }
 
 double wall_now() {
