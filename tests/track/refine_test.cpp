@@ -1,6 +1,7 @@
 // Refinement (paper §2.4, Eq. 6): the simplex, the rendered-pose energy and
 // one spline block refined against masks of a real walk.
 #include "support.hpp"
+#include "retargeted_trial.hpp"
 
 #include "silo/body/body_model.hpp"
 #include "silo/body/body_shapes.hpp"
@@ -41,15 +42,7 @@ std::vector<std::uint8_t> render_mask(const silo::pose_vector& q) {
 
 // 16_15 (a walk kept out of the library), every 2nd frame from 40, side view, figure ~150 px.
 std::vector<silo::pose_vector> walk_poses(std::size_t count) {
-    silo::io::motion m;
-    REQUIRE(silo::io::read_mocap_file((silo::test::source_dir() / "data/eval/mocap/asf-amc/16/16_15.amc").string(), m, {}));
-    silo::io::mocap_landmark_map map;
-    std::string err;
-    REQUIRE(silo::io::map_landmarks(m, map, err));
-    std::vector<silo::landmark_set> lms;
-    silo::io::motion_landmarks(m, map, lms);
-    std::vector<silo::pose_vector> all;
-    silo::io::retarget_frames(silo::standard_body_dimensions(), lms, all);
+    const std::vector<silo::pose_vector> all = silo::test::retargeted_trial("data/eval/mocap/asf-amc/16/16_15.amc");
     std::vector<silo::pose_vector> out;
     for (std::size_t i = 40; i < all.size() && out.size() < count; i += 2) {
         silo::pose_vector q = all[i];

@@ -1,5 +1,6 @@
 // Lookup, kinetic jumps and the per-frame tracker on silhouettes rendered from real mocap.
 #include "support.hpp"
+#include "retargeted_trial.hpp"
 
 #include "silo/body/body_model.hpp"
 #include "silo/body/body_shapes.hpp"
@@ -172,16 +173,7 @@ TEST_CASE("lookup: ranks by counting equal a brute-force ranking, and a library 
 TEST_CASE("tracker: a clip of the library's own trial is tracked to within a few pixels") {
     const test_library& lib = library_09_06();
     // The run 09_06 retargeted, every 4th frame, seen from azimuth 30 deg (one of the 12 views).
-    silo::io::motion m;
-    const std::string f = (silo::test::source_dir() / "data/mocap/asf-amc/09/09_06.amc").string();
-    REQUIRE(silo::io::read_mocap_file(f, m, {}));
-    silo::io::mocap_landmark_map map;
-    std::string err;
-    REQUIRE(silo::io::map_landmarks(m, map, err));
-    std::vector<silo::landmark_set> lms;
-    silo::io::motion_landmarks(m, map, lms);
-    std::vector<silo::pose_vector> poses;
-    silo::io::retarget_frames(silo::standard_body_dimensions(), lms, poses);
+    const std::vector<silo::pose_vector> poses = silo::test::retargeted_trial("data/mocap/asf-amc/09/09_06.amc");
     const int w = 320, h = 240;
     const double az = 30.0 * std::numbers::pi / 180.0;
     std::vector<silo::pose_vector> truth;
@@ -238,15 +230,7 @@ TEST_CASE("tracker: a clip of the library's own trial is tracked to within a few
 
 TEST_CASE("tracker: push_looked_up with lookups done elsewhere (as batch_lookup's threads do) chains the same path as push") {
     const test_library& lib = library_09_06();
-    silo::io::motion m;
-    REQUIRE(silo::io::read_mocap_file((silo::test::source_dir() / "data/eval/mocap/asf-amc/16/16_15.amc").string(), m, {}));
-    silo::io::mocap_landmark_map map;
-    std::string err;
-    REQUIRE(silo::io::map_landmarks(m, map, err));
-    std::vector<silo::landmark_set> lms;
-    silo::io::motion_landmarks(m, map, lms);
-    std::vector<silo::pose_vector> poses;
-    silo::io::retarget_frames(silo::standard_body_dimensions(), lms, poses);
+    const std::vector<silo::pose_vector> poses = silo::test::retargeted_trial("data/eval/mocap/asf-amc/16/16_15.amc");
     const int w = 320, h = 240;
     std::vector<std::vector<std::uint8_t>> masks;
     for (std::size_t i = 0; i < poses.size() && masks.size() < 30; i += 4) {
