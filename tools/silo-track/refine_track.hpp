@@ -3,8 +3,8 @@
 //
 // The core (silo/track/refine.hpp) refines one block; this drives it over a
 // clip: it fits the splines, keeps the observations of the frames the
-// current block covers (a sliding window, so memory does not grow with the
-// clip), refines each block in order (a block sees its predecessor's
+// current block covers (a ring of one block's frames, allocated once, so
+// memory does not grow with the clip), refines each block in order (a block sees its predecessor's
 // refined coefficients through the blend) and evaluates the result.
 #pragma once
 
@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <functional>
-#include <map>
 #include <memory>
 #include <vector>
 
@@ -42,31 +41,28 @@ inline bool refine_track(const body_dimensions& dims, std::vector<double>& poses
     const std::size_t max_roi = std::size_t(width) * std::size_t(height);
     std::vector<std::byte> scratch(std::max(silhouette_energy_workspace_bytes(max_roi, width),
                                             refinement_observe_workspace_bytes(width, height)));
-    struct held {
-        std::vector<std::byte> storage;
-        refinement_observation obs;
-        bool ok = false;
-    };
-    std::map<std::size_t, held> window;
     std::vector<const refinement_observation*> obs(n, nullptr);
     auto nm = std::make_unique<nelder_mead<2 * default_refined_parameters.size()>>();
     const std::size_t blocks = spline_block_count(n, so), len = spline_block_size(n, so);
+    // A block needs the observations of its own `len` frames only, and block starts only grow, so
+    // frame f lives in slot f % len: all storage is allocated here, none per frame.
+    const std::size_t slot_bytes = refinement_observation_bytes(max_roi);
+    std::vector<std::byte> slots(len * slot_bytes);
+    std::vector<refinement_observation> slot_obs(len);
+    std::vector<std::size_t> slot_frame(len, n); // n: empty
     rep = {};
     double sum_before = 0, sum_after = 0;
     for (std::size_t b = 0; b < blocks; ++b) {
         const std::size_t start = spline_block_start(b, n, so);
-        while (!window.empty() && window.begin()->first < start) {
-            obs[window.begin()->first] = nullptr;
-            window.erase(window.begin());
-        }
         for (std::size_t f = start; f < start + len; ++f) {
-            if (window.count(f)) continue;
-            held& h = window[f];
+            const std::size_t k = f % len;
+            if (slot_frame[k] == f) continue; // observed for the previous block
+            if (slot_frame[k] < n) obs[slot_frame[k]] = nullptr;
+            slot_frame[k] = f;
             const mask_view m = mask_of(f);
-            if (m.empty()) continue;
-            h.storage.resize(refinement_observation_bytes(max_roi));
-            h.ok = observe_for_refinement(m, h.storage, scratch, max_roi, h.obs);
-            if (h.ok) obs[f] = &h.obs;
+            if (!m.empty() && observe_for_refinement(m, std::span<std::byte>(slots).subspan(k * slot_bytes, slot_bytes),
+                                                     scratch, max_roi, slot_obs[k]))
+                obs[f] = &slot_obs[k];
         }
         const refine_block_report r = refine_spline_block(dims, coeffs, n, b, obs, scratch, *nm, ro, so);
         rep.block_before.push_back(r.before);

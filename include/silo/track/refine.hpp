@@ -143,11 +143,11 @@ refine_block_report refine_spline_block(const body_dimensions& dims, std::span<d
         r.evaluations += rr.evaluations;
         step_size *= 0.5;
     }
-    // Keep the result only if it is better (the simplex returns its best vertex, which may be the start).
-    if (r.value <= r.start_value) apply(std::span<const double>(x.data(), dims_x));
-    else apply(std::span<const double>(std::array<double, MaxDim>{}.data(), dims_x));
+    // Every round starts at the best point so far and returns its best vertex, so x is never worse
+    // than the start.
+    apply(std::span<const double>(x.data(), dims_x));
     rep.before = r.start_value;
-    rep.after = std::min(r.value, r.start_value);
+    rep.after = r.value;
     rep.evaluations = r.evaluations;
     return rep;
 }
