@@ -160,7 +160,10 @@ def main():
     lines = []
     cmd = "python3 bench/track_synthetic.py --write docs/tracking-synthetic.md"
     lines.append("# The synthetic experiment (paper §3.1, Figs. 7-8)\n")
-    lines.append("Made by `%s` (%s). Every number below is from that one run.\n" % (cmd, time.strftime("%Y-%m-%d")))
+    lines.append("Made by `%s` (%s). Every number below is from that one run%s.\n" % (
+        cmd, time.strftime("%Y-%m-%d"),
+        " (with `--reuse`: tracks already in the `--work` folder were kept from an earlier run of the same "
+        "command, so their frames/s come from that run)" if args.reuse else ""))
     lines.append("- **Input:** the trials kept out of the library (`data/eval`): the walk 16_15 and the dance 05_03, "
                  "100 frames each (30 fps), rendered by `silo-render` in side view (azimuth 90°), figure 150 px tall, "
                  "480×240 (so the walk stays in view), in four conditions: the standard body (normal), the thin and "
