@@ -5,6 +5,7 @@
 // which need no shared data.
 #include "support.hpp"
 
+#include "silo/io/label_changes.hpp"
 #include "silo/io/points_json.hpp"
 #include "silo/io/points_rms.hpp"
 
@@ -263,5 +264,139 @@ TEST_CASE("silo-eval reads the synthetic clips' points20.json and agrees with po
         compare(track, truth, "--mirror --root-depth");
     }
     CHECK(compared >= 9);
+    fs::remove_all(dir);
+}
+
+// Left/right label changes (silo/io/label_changes.hpp) against ../shared/tools/swaps.py, the reference
+// definition: known answers first, then the same figures as the script on real and made-up tracks.
+namespace {
+struct limb_counts {
+    long legs = -1, legs_pct = -1, arms = -1, arms_pct = -1;
+};
+// Both print "legs N changes, P% frames off the majority (same); arms N changes, P% ...".
+limb_counts parse_label_line(const std::string& out) {
+    limb_counts c;
+    const auto at = out.find("legs ");
+    if (at == std::string::npos) return c;
+    std::sscanf(out.c_str() + at, "legs %ld changes, %ld%% frames off the majority (%*[a-z]); arms %ld changes, %ld%%", &c.legs,
+                &c.legs_pct, &c.arms, &c.arms_pct);
+    return c;
+}
+} // namespace
+
+TEST_CASE("label changes: known answers (a swapped stretch, undecided frames, the majority)") {
+    const std::size_t n = 30;
+    // A truth whose feet and hands are far apart left to right (every point decided).
+    std::vector<std::vector<std::array<double, 3>>> truth(n, std::vector<std::array<double, 3>>(20));
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t k = 0; k < 20; ++k) {
+            const bool left = names20[k].rfind("l_", 0) == 0, right = names20[k].rfind("r_", 0) == 0;
+            truth[i][k] = {200.0 + (left ? -30.0 : right ? 30.0 : 0.0) + double(i), 50.0 + 5.0 * double(k), 0.0};
+        }
+    const silo::io::points_file t = make_file(names20, truth);
+    silo::io::label_change_result r;
+    std::string err;
+    REQUIRE(silo::io::count_label_changes(t, t, {}, r, err));
+    CHECK(r.frames == n);
+    CHECK(r.legs.changes == 0);
+    CHECK(r.arms.changes == 0);
+    CHECK(r.legs.off_majority == 0);
+    // The legs exchanged in frames 10..19: two changes, a third of the frames off; the arms untouched.
+    auto tr = truth;
+    for (std::size_t i = 10; i < 20; ++i)
+        for (std::size_t k = 0; k < 20; ++k)
+            if (names20[k].find("knee") != std::string::npos || names20[k].find("ankle") != std::string::npos ||
+                names20[k].find("toe") != std::string::npos) {
+                std::size_t m = 0;
+                while (names20[m] != other_side(names20[k])) ++m;
+                tr[i][k] = truth[i][m];
+            }
+    REQUIRE(silo::io::count_label_changes(make_file(names20, tr), t, {}, r, err));
+    CHECK(r.legs.changes == 2);
+    CHECK(r.legs.off_majority == 10);
+    CHECK(r.legs.off_majority_share() == doctest::Approx(1.0 / 3.0));
+    CHECK(!r.legs.majority_swapped);
+    CHECK(r.arms.changes == 0);
+    // Frames where both labellings are within 3 px a point keep the last label: legs together in
+    // frames 10..19 (both feet at the midline) are undecided, so no change is counted.
+    tr = truth;
+    for (std::size_t i = 10; i < 20; ++i)
+        for (std::size_t k = 0; k < 20; ++k)
+            if (names20[k].find("ankle") != std::string::npos || names20[k].find("knee") != std::string::npos ||
+                names20[k].find("toe") != std::string::npos)
+                tr[i][k][0] = 200.0 + double(i);
+    REQUIRE(silo::io::count_label_changes(make_file(names20, tr), t, {}, r, err));
+    CHECK(r.legs.changes == 0);
+    CHECK(r.legs.decided == n);
+    // A file without the limb points is refused, naming the point.
+    auto lacking = names20;
+    lacking[16] = "l_heel";
+    CHECK(!silo::io::count_label_changes(make_file(lacking, truth), t, {}, r, err));
+    CHECK(err.find("l_ankle") != std::string::npos);
+}
+
+TEST_CASE("silo-eval's label changes equal swaps.py's on real and made-up tracks") {
+    const fs::path shared = silo::test::shared_dir();
+    if (shared.empty()) {
+        MESSAGE(silo::test::no_shared_message());
+        return;
+    }
+    const fs::path script = shared / "tools" / "swaps.py", clips = shared / "data" / "synth-foreign";
+    if (!fs::exists(script) || !fs::is_directory(clips)) {
+        MESSAGE("../shared has no tools/swaps.py or data/synth-foreign: skipping the comparison with it");
+        return;
+    }
+    if (silo::test::run_command("python3 -c 'import json'").exit_code != 0) {
+        MESSAGE("python3 not found: skipping the comparison with swaps.py");
+        return;
+    }
+    const fs::path dir = silo::test::fresh_temp_dir("eval-swaps");
+    std::size_t compared = 0, with_changes = 0;
+    auto compare = [&](const fs::path& track, const fs::path& truth) {
+        INFO(track.filename().string() << " against " << truth.parent_path().filename().string());
+        const auto py = silo::test::run_command("python3 " + q(script) + " " + q(track) + " " + q(truth));
+        REQUIRE_MESSAGE(py.exit_code == 0, py.output);
+        const auto ev = silo::test::run_command(tool("silo-eval") + q(track) + " " + q(truth) + " --mirror");
+        REQUIRE_MESSAGE(ev.exit_code == 0, ev.output);
+        const limb_counts a = parse_label_line(py.output), b = parse_label_line(ev.output.substr(ev.output.find("label changes:")));
+        REQUIRE(a.legs >= 0);
+        CHECK(a.legs == b.legs);
+        CHECK(a.legs_pct == b.legs_pct);
+        CHECK(a.arms == b.arms);
+        CHECK(a.arms_pct == b.arms_pct);
+        with_changes += a.legs + a.arms > 0;
+        ++compared;
+    };
+    const fs::path stored = silo::test::data_dir() / "points20";
+    compare(stored / "walk-16_15-heavy.json", clips / "walk-16_15-heavy" / "points20.json");
+    compare(stored / "hop-131_03-az45.json", clips / "hop-131_03-az45" / "points20.json");
+    // Every clip: the truth with noise, the legs exchanged in one stretch and the arms in another.
+    for (const auto& e : fs::directory_iterator(clips)) {
+        const fs::path truth = e.path() / "points20.json";
+        if (!fs::exists(truth)) continue;
+        silo::io::points_file t;
+        REQUIRE(silo::io::read_points_json(truth.string(), t));
+        std::vector<std::vector<std::array<double, 3>>> tr;
+        const long n = long(t.frames.size());
+        for (const auto& [idx, pts] : t.frames) {
+            std::vector<std::array<double, 3>> f(t.names.size());
+            for (std::size_t k = 0; k < t.names.size(); ++k) {
+                const std::string& nm = t.names[k];
+                const bool leg = nm.find("knee") != std::string::npos || nm.find("ankle") != std::string::npos || nm.find("toe") != std::string::npos;
+                const bool arm = nm.find("wrist") != std::string::npos || nm.find("elbow") != std::string::npos || nm.find("hand") != std::string::npos;
+                std::string from = nm;
+                if ((leg && idx >= n / 4 && idx < n / 2) || (arm && idx >= n / 3 && idx < n / 3 + 7)) from = other_side(nm);
+                std::size_t m = 0;
+                while (t.names[m] != from) ++m;
+                f[k] = {pts[m][0] + 1.5 * std::sin(0.9 * double(idx) + double(k)), pts[m][1] + std::cos(1.3 * double(idx)), pts[m][2]};
+            }
+            tr.push_back(f);
+        }
+        const fs::path track = dir / (e.path().filename().string() + ".json");
+        write_track(track, t.names, tr);
+        compare(track, truth);
+    }
+    CHECK(compared >= 7);
+    CHECK(with_changes >= 5);
     fs::remove_all(dir);
 }

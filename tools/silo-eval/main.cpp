@@ -18,6 +18,7 @@
 #include "common/cli.hpp"
 
 #include "silo/io/points_json.hpp"
+#include "silo/io/label_changes.hpp"
 #include "silo/io/points_rms.hpp"
 
 #include <array>
@@ -62,7 +63,11 @@ void print_help() {
                 "                error without fixed differences of joint convention and proportion\n"
                 "  --frames A:B  only frames with A <= index < B\n\n"
                 "The figures of points20-rms.py OURS TRUTH [--mirror] [--root-depth] [--unbiased] are silo-eval's\n"
-                "\"points mean\" row with the same options (without --mirror: with --as-labelled).\n\n"
+                "\"points mean\" row with the same options (without --mirror: with --as-labelled).\n"
+                "The last line counts left/right label changes of the legs (ankles, knees, toes) and the arms (wrists,\n"
+                "elbows, hands) through the clip against the truth, and the share of frames off the clip's majority\n"
+                "labelling: the figures of swaps.py TRACKED TRUTH (a frame whose two labellings are within 3 px a point\n"
+                "keeps the previous frame's label).\n\n"
                 "Examples:\n  silo-eval out/walk/points20.json out/walk-truth/truth.json\n"
                 "  silo-eval out/hop/points20.json synth-foreign/hop-131_03-az45/points20.json --mirror --root-depth\n");
 }
@@ -114,6 +119,12 @@ int main(int argc, char** argv) {
     silo::io::points_rms_result res;
     std::string err;
     if (!silo::io::score_points(tracked, truth, opt, res, err)) return silo::cli::fail(tool, files[0] + " against " + files[1] + ": " + err);
+    // Left and right through the clip (../shared/tools/swaps.py's definition): a swap inside the
+    // clip is a limb teleporting across the body, whatever it costs in RMS.
+    // Files without the limb names (unnamed points) are scored by RMS alone.
+    silo::io::label_change_result labels;
+    std::string label_err;
+    const bool have_labels = silo::io::count_label_changes(tracked, truth, {}, labels, label_err);
     const silo::io::points_rms_figures& best = res.best;
     const std::size_t npts = res.names.size();
 
@@ -148,7 +159,19 @@ int main(int argc, char** argv) {
             triple(best.per_point[k]);
             o += "}";
         }
-        o += "]}";
+        o += "],\n \"label_changes\": {";
+        auto limb = [&](const char* name, const silo::io::limb_label_figures& f, bool last) {
+            o += std::string("\"") + name + "\": {\"changes\": " + std::to_string(f.changes) +
+                 ", \"frames_off_majority\": " + std::to_string(f.off_majority) + ", \"decided_frames\": " +
+                 std::to_string(f.decided) + ", \"share_off_majority\": ";
+            silo::cli::append_double(o, f.off_majority_share(), 6);
+            o += std::string(", \"majority\": \"") + (f.majority_swapped ? "swapped" : "same") + "\"}" + (last ? "" : ", ");
+        };
+        if (have_labels) {
+            limb("legs", labels.legs, false);
+            limb("arms", labels.arms, true);
+        }
+        o += "}}";
         std::printf("%s\n", o.c_str());
         return 0;
     }
@@ -167,5 +190,18 @@ int main(int argc, char** argv) {
     row("points mean", best.mean_over_points);
     if (res.mirrored) row("as labelled", res.as_labelled.pooled);
     row("overall", best.pooled);
+    auto limb = [](const silo::io::limb_label_figures& f) {
+        std::printf(" %zu changes, %.0f%% frames off the majority (%s)", f.changes, 100.0 * f.off_majority_share(),
+                    f.majority_swapped ? "swapped" : "same");
+    };
+    if (!have_labels) {
+        std::printf("label changes: not counted (%s)\n", label_err.c_str());
+        return 0;
+    }
+    std::printf("label changes: legs");
+    limb(labels.legs);
+    std::printf("; arms");
+    limb(labels.arms);
+    std::printf("\n");
     return 0;
 }
