@@ -227,7 +227,10 @@ TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal t
                                 q(dir / "raw") + " > " + q(dir / "raw.csv"));
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     CHECK(silo::test::read_text(dir / "raw.csv") == silo::test::read_text(dir / "raw" / "poses.csv"));
-    CHECK(report_of(dir / "raw")["settings"]["lines_printed_while_streaming"].get<int>() >= 30 - 5 - 1);
+    // (each line waits the delay, then the label lag: limb_labels.hpp)
+    const nlohmann::json raw_rep = report_of(dir / "raw");
+    CHECK(raw_rep["labels"]["lag_frames"].get<int>() == 8);
+    CHECK(raw_rep["settings"]["lines_printed_while_streaming"].get<int>() >= 30 - 5 - 8 - 1);
     // A delay longer than the clip commits nothing until the end: exactly the batch result.
     r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + chain + " --first-order --online --delay 10 -o " +
                                 q(dir / "long") + " > /dev/null");

@@ -39,6 +39,7 @@
 #include "silo/io/silo_file_writer.hpp"
 #include "silo/library/pose_library.hpp"
 #include "silo/track/frame_tracker.hpp"
+#include "silo/track/limb_labels.hpp"
 #include "silo/track/tracker.hpp"
 
 #include <algorithm>
@@ -85,7 +86,14 @@ void print_help() {
         "                      candidates as states; resolves legs crossing in side views; about K times slower).\n"
         "                      Batch default: a first-order first pass (the second pass is second order);\n"
         "                      online default: second order.  --first-order: first order online too\n"
-        "  --lambda2 L         weight of the velocity-change term (default 1)\n\n"
+        "  --lambda2 L         weight of the velocity-change term (default 1)\n"
+        "  --no-relabel        keep the chain's left and right as they are.  By default every chained pose's\n"
+        "                      legs and arms are relabelled where that makes them move smoothly (a limb does not\n"
+        "                      jump across the body) and, in a steady walk or run, where the legs came together and\n"
+        "                      parted again with the same foot in front (a crossing the chain turned back); the\n"
+        "                      view must not see the difference (include/silo/track/limb_labels.hpp)\n"
+        "  --label-lag N       frames after a frame that its labels are decided (default 8; 0..30); online the\n"
+        "                      lines wait that much longer\n\n"
         "The performer's body (docs/tracking-foreign.md; on by default):\n"
         "  the body is calibrated on the frames the first chain matched best (segment lengths, widths,\n"
         "  girths, by damped least squares jointly with those frames' poses); a second, second-order pass\n"
@@ -126,9 +134,10 @@ void print_help() {
         "  --seed S            random seed of --study-convergence (default 1)\n\n"
         "Online:\n"
         "  --online            track while the frames arrive (works with '-'): each frame's pose is committed\n"
-        "                      --delay after it and never changes; its line (the poses.csv columns) is printed\n"
-        "                      once final: at once with --no-smooth, else when the spline blocks around it are\n"
-        "                      complete too (--block to 2 x --block - --overlap - 1 frames later: 11-16).\n"
+        "                      --delay after it, its labels --label-lag frames later, and never changes; its line\n"
+        "                      (the poses.csv columns) is printed once final: at once with --no-smooth, else when\n"
+        "                      the spline blocks around it are complete too (--block to 2 x --block - --overlap - 1\n"
+        "                      frames later: 11-16).\n"
         "                      At the end, OUTDIR gets the same files as a batch run (its poses.csv rows equal\n"
         "                      the printed lines).  Either chain (first or --second-order).\n"
         "  --delay SECONDS     commit delay (default 0.5; frames = SECONDS x frame rate)\n"
@@ -310,6 +319,9 @@ int main(int argc, char** argv) {
     silo::cli::world_stage_options wopt; // world placement (world_stage.hpp)
     bool summary = false;
     std::string lookup_memory; // per-view, bounded, or empty: per-view in batch, bounded online
+    bool relabel = true; // one left and one right through the clip (limb_labels.hpp)
+    std::size_t label_lag = 8;
+    silo::limb_label_options lopt;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         bool handled = false;
@@ -355,6 +367,12 @@ int main(int argc, char** argv) {
         } else if (a == "--lambda2") {
             if (!num(x, 0, 1e6)) return silo::cli::usage_error(tool, "--lambda2 needs a number >= 0");
             topt.lambda2 = float(x);
+        } else if (a == "--label-lag") {
+            if (!num(x, 0, double(silo::limb_labeller::max_lag)) || x != std::floor(x))
+                return silo::cli::usage_error(tool, "--label-lag needs 0.." + std::to_string(silo::limb_labeller::max_lag) + " frames");
+            label_lag = std::size_t(x);
+        } else if (a == "--no-relabel") {
+            relabel = false;
         } else if (a == "--no-jumps") {
             topt.kinetic_jumps = false;
         } else if (a == "--lookup-memory") {
@@ -550,6 +568,9 @@ int main(int argc, char** argv) {
     ftopt.spline = sopt;
     ftopt.segment = false;
     ftopt.max_gap_frames = max_stream_frames;
+    ftopt.relabel = relabel;
+    ftopt.labels = lopt;
+    ftopt.label_lag = label_lag;
     const std::size_t bytes = online ? frame_tracker_t::tracker_storage(width, height, lib.views().size(), ftopt)
                                      : tracker_t::storage_bytes(width, height, lib.views().size(), window, topt);
     const std::size_t all_bytes = online ? frame_tracker_t::storage_bytes(width, height, lib.views().size(), ftopt) : bytes;
@@ -738,8 +759,13 @@ int main(int argc, char** argv) {
             else silo::cli::feed_back_silhouette(*trk, f, log[f].report, dims, width, height, fitted_prior, seg);
         }
         if (online) take_committed();
-        if (online && !ob.calibrated && path.size() >= calibration_window)
+        // (the frames that wait for their labels are decided now, with the look-ahead they have: the
+        // body is calibrated on the same frames whatever the label lag)
+        if (online && !ob.calibrated && path.size() + ft->labelling_frames() >= calibration_window) {
+            ft->release_labels();
+            take_committed();
             if (int rc = calibrate_online()) return rc;
+        }
         log[f].seconds = seconds_since(t0);
         t_track += log[f].seconds;
         if (log[f].report.status == silo::tracker_status::skipped) ++skipped;
@@ -759,7 +785,11 @@ int main(int argc, char** argv) {
     // Chain, then poses.
     auto t0 = clock_type::now();
     if (online) {
-        if (int rc = calibrate_online()) return rc; // a stream shorter than the calibration window
+        if (online && !ob.calibrated && (calibrate || fit_frames)) { // a stream shorter than the calibration window
+            ft->release_labels();
+            take_committed();
+        }
+        if (int rc = calibrate_online()) return rc;
         ft->finish();
         take_committed();
         if (path.size() != n) return silo::cli::fail(tool, "internal error: decoding the chain failed");
@@ -860,6 +890,18 @@ int main(int argc, char** argv) {
         have_prev = true;
     }
     silo::fill_skipped_poses(path, raw);
+    // One left and one right through the clip (limb_labels.hpp): the legs and arms of every
+    // tracked frame relabelled to the smoothest labelling, on the final chain's poses.
+    silo::relabel_report relabel_rep;
+    std::vector<std::uint8_t> swapped_limbs(n, 0);
+    auto relabel_raw = [&](const silo::body_dimensions& bd) {
+        std::unique_ptr<bool[]> tracked(new bool[n]);
+        for (std::size_t f = 0; f < n; ++f) tracked[f] = path[f] != silo::viterbi_skipped;
+        relabel_rep = silo::relabel_limbs(bd, raw, n, std::span<const bool>(tracked.get(), n), lopt, label_lag, swapped_limbs);
+        silo::fill_skipped_poses(path, raw);
+    };
+    const bool relabel_batch = relabel && !online;
+    if (relabel_batch && !(calibrate && body_hits > 0)) relabel_raw(dims);
     const double t_chain = seconds_since(t0);
     // The performer's body, and every pose laid onto its mask with it.
     t0 = clock_type::now();
@@ -942,6 +984,7 @@ int main(int argc, char** argv) {
                 zeta[f] = float(log[f].zeta);
             }
             silo::fill_skipped_poses(path, raw);
+            if (relabel_batch) relabel_raw(body_dims);
             trk = std::move(trk2);
             storage = std::move(storage2);
             t_rechain = seconds_since(t1);
@@ -1225,6 +1268,13 @@ int main(int argc, char** argv) {
         silo::cli::append_double(rep, t_rechain, 6);
         rep += ", \"second_pass_hits\": " + std::to_string(second_pass ? body_hits : 0) + "}";
     }
+    if (online) {
+        relabel_rep.swapped_legs = ft->exchanged_legs();
+        relabel_rep.swapped_arms = ft->exchanged_arms();
+    }
+    rep += std::string(",\n \"labels\": {\"relabel\": ") + (relabel ? "true" : "false") + ", \"lag_frames\": " +
+           std::to_string(relabel ? label_lag : 0) + ", \"legs_exchanged_frames\": " + std::to_string(relabel_rep.swapped_legs) +
+           ", \"arms_exchanged_frames\": " + std::to_string(relabel_rep.swapped_arms) + "}";
     {
         const silo::body_proportions bp = silo::measure_proportions(body_dims);
         const auto a = bp.as_array();

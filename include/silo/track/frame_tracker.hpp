@@ -14,7 +14,9 @@
 //   the 20 points of interest in image pixels.  push_mask() skips the
 //   segmentation (masks computed elsewhere, e.g. a const array on a
 //   microcontroller, or silo-track's own background options).
-// Latency: a frame's pose is final delay_frames later without smoothing, and
+// Labels: each committed pose's legs and arms are relabelled (limb_labels.hpp)
+//   label_lag frames after its commit, then it enters the ring.
+// Latency: a frame's pose is final delay_frames + label_lag later without smoothing, and
 //   when its spline blocks are complete with it (2 x block - overlap - 1 more:
 //   11-16 frames with the defaults).  finish() ends the stream: the rest come
 //   from the blocks a batch run lays over the whole clip (the last aligned to
@@ -36,6 +38,7 @@
 #include "silo/segment/online_background.hpp"
 #include "silo/segment/person_selection.hpp"
 #include "silo/segment/silhouette_prior.hpp"
+#include "silo/track/limb_labels.hpp"
 #include "silo/track/spline_smooth.hpp"
 #include "silo/track/tracker.hpp"
 
@@ -60,6 +63,9 @@ struct frame_tracker_options {
     silhouette_prior_options prior{}; ///< still pixels and the held silhouette (silhouette_prior.hpp)
     bool use_prior = true;            ///< pixels of someone standing still need less evidence next frame
     bool hold = true;                 ///< the model does not learn the last silhouette, grown by prior.radius
+    bool relabel = true;              ///< one left and one right: each committed pose's legs and arms (limb_labels.hpp)
+    limb_label_options labels{};
+    std::size_t label_lag = 8;        ///< frames after its commit that a frame's labelling is decided (at most limb_labeller::max_lag)
 };
 
 enum class frame_tracker_status : std::uint8_t { ok = 0, storage_too_small, bad_options, tracker_failed };
@@ -110,6 +116,7 @@ public:
         const std::size_t r = ring_frames(o), m = smooth_frames(o);
         std::size_t b = 64 * 12 + tracker_type::storage_bytes(w, h, views, o.delay_frames + 1, o.track);
         b += (o.delay_frames + 1) * sizeof(std::int32_t);                       // commit buffer
+        b += 64 + pending_capacity(o) * (d * sizeof(double) + sizeof(ring_entry)); // frames waiting for their labels
         b += r * (d * sizeof(double) + sizeof(ring_entry));                     // raw pose ring
         b += 2 * m * d * sizeof(double) + spline_coefficient_count(m, d, o.spline) * sizeof(double); // smoothing
         if (o.segment) {
@@ -121,6 +128,11 @@ public:
             b += n; // the grey-to-mask buffer of push_grey is not needed either: masks only
         }
         return b;
+    }
+
+    /// Committed frames that wait for their labelling (limb_labels.hpp) before they enter the ring.
+    static constexpr std::size_t pending_capacity(const frame_tracker_options& o) noexcept {
+        return o.relabel ? std::min(o.label_lag, limb_labeller::max_lag) + 2 : 1;
     }
 
     /// The tracker's part of storage_bytes (what silo-track reports as tracker_storage_bytes).
@@ -154,6 +166,10 @@ public:
         if (trk_.init(lib, dims, width, height, o.delay_frames + 1, {tat, tb}, o.track) != tracker_status::ok)
             return frame_tracker_status::tracker_failed;
         fixed_ = {reinterpret_cast<std::int32_t*>(take((o.delay_frames + 1) * sizeof(std::int32_t))), o.delay_frames + 1};
+        pending_n_ = pending_capacity(o);
+        pending_pose_ = reinterpret_cast<double*>(take(pending_n_ * d * sizeof(double)));
+        pending_ = reinterpret_cast<ring_entry*>(take(pending_n_ * sizeof(ring_entry)));
+        pending_first_ = pending_count_ = 0;
         ring_n_ = ring_frames(o);
         ring_pose_ = reinterpret_cast<double*>(take(ring_n_ * d * sizeof(double)));
         ring_ = reinterpret_cast<ring_entry*>(take(ring_n_ * sizeof(ring_entry)));
@@ -192,6 +208,8 @@ public:
         background_started_ = adopted_ = false;
         finished_ = false;
         last_committed_first_ = last_committed_count_ = 0;
+        labeller_.reset(o.labels, o.label_lag);
+        exchanged_legs_ = exchanged_arms_ = 0;
         return frame_tracker_status::ok;
     }
 
@@ -277,7 +295,16 @@ public:
         last_committed_count_ = 0;
         const std::size_t pending = trk_.frames() - trk_.committed_frames();
         if (pending && trk_.decode(fixed_) == pending) take_committed(pending);
+        while (pending_count_ > 0) release_pending(); // the last labels: the best of the whole clip's
         finished_ = true;
+    }
+
+    /// Decide the labels of the committed frames that wait for them now, with the look-ahead they
+    /// have (a stream that ends before its body is calibrated calibrates on every committed frame).
+    void release_labels() noexcept {
+        last_committed_first_ = committed_;
+        last_committed_count_ = 0;
+        while (pending_count_ > 0) release_pending();
     }
 
     // --- the body pass online (docs/tracking-foreign.md): calibrate over the first seconds, then hold
@@ -377,6 +404,11 @@ public:
 
     std::size_t frames() const noexcept { return pushed_; }
     std::size_t committed_frames() const noexcept { return committed_; }
+    /// Frames the chain has committed that wait for their labelling (label_lag of them at most).
+    std::size_t labelling_frames() const noexcept { return pending_count_; }
+    /// Frames whose legs (arms) the labelling exchanged so far.
+    std::size_t exchanged_legs() const noexcept { return exchanged_legs_; }
+    std::size_t exchanged_arms() const noexcept { return exchanged_arms_; }
     std::size_t emitted_frames() const noexcept { return emitted_; }
     const tracker_type& tracker_core() const noexcept { return trk_; }
     mask_view last_mask() const noexcept { return {mask_, w_, h_}; }
@@ -402,23 +434,61 @@ private:
     // when the next real one arrives, as the batch does (held until then).
     void take_committed(std::size_t count) noexcept {
         for (std::size_t i = 0; i < count; ++i) {
+            // The chain's pose is read now (the tracker's candidate ring moves on); it waits with the
+            // frames after it until its labelling is decided (label_lag frames), then enters the ring.
+            const std::size_t g = committed_ + pending_count_;
+            const std::size_t k = (pending_first_ + pending_count_) % pending_n_;
+            ring_entry& e = pending_[k];
+            e.state = fixed_[i];
+            e.zeta = 0;
+            double* q = &pending_pose_[k * d];
+            ++pending_count_;
+            if (fixed_[i] != viterbi_skipped) {
+                const pose_vector pv = trk_.pose(g, fixed_[i]);
+                for (std::size_t j = 0; j < d; ++j) q[j] = pv[static_cast<int>(j)];
+                e.zeta = trk_.candidate(g, fixed_[i]).zeta;
+                if (opt_.relabel) labeller_.push(dims_, pv, g);
+            }
+            const std::size_t lag = opt_.relabel ? labeller_.lag() : 0;
+            while (pending_count_ > lag) release_pending();
+        }
+    }
+
+    // The oldest waiting frame: its labelling decided, then into the ring.
+    void release_pending() noexcept {
+        const ring_entry pe = pending_[pending_first_];
+        pose_vector pv;
+        for (std::size_t j = 0; j < d; ++j) pv[static_cast<int>(j)] = pending_pose_[pending_first_ * d + j];
+        pending_first_ = (pending_first_ + 1) % pending_n_;
+        --pending_count_;
+        {
             const std::size_t g = committed_;
             if (g >= emitted_ + ring_n_) emitted_ = g - ring_n_ + 1; // not pulled in time: the oldest are dropped
             ring_entry& e = ring_[slot(g)];
             double* q = &ring_pose_[slot(g) * d];
-            e.state = fixed_[i];
+            e.state = pe.state;
             e.zeta = 0;
             ++committed_;
             ++last_committed_count_;
-            if (fixed_[i] == viterbi_skipped) {
+            if (pe.state == viterbi_skipped) {
                 if (last_real_ >= 0) std::memcpy(q, &ring_pose_[slot(static_cast<std::size_t>(last_real_)) * d], d * sizeof(double));
                 else std::fill(q, q + d, 0.0);
-                continue;
+                return;
             }
-            pose_vector pv = trk_.pose(g, fixed_[i]);
+            if (opt_.relabel) {
+                const std::uint8_t swapped = labeller_.decide();
+                if (swapped & 1u) {
+                    pv = swap_limbs(pv, limb_group::legs);
+                    ++exchanged_legs_;
+                }
+                if (swapped & 2u) {
+                    pv = swap_limbs(pv, limb_group::arms);
+                    ++exchanged_arms_;
+                }
+            }
             if (hook_) hook_(hook_context_, g, pv);
             for (std::size_t j = 0; j < d; ++j) q[j] = pv[static_cast<int>(j)];
-            e.zeta = trk_.candidate(g, fixed_[i]).zeta;
+            e.zeta = pe.zeta;
             // Interpolate the gap (the part still in the ring) between the previous real frame and g.
             const std::size_t oldest = committed_ > ring_n_ ? committed_ - ring_n_ : 0;
             if (last_real_ < 0) {
@@ -497,6 +567,11 @@ private:
     std::size_t last_committed_first_ = 0, last_committed_count_ = 0;
     pose_hook hook_ = nullptr;
     void* hook_context_ = nullptr;
+    limb_labeller labeller_{};
+    double* pending_pose_ = nullptr;
+    ring_entry* pending_ = nullptr;
+    std::size_t pending_n_ = 1, pending_first_ = 0, pending_count_ = 0;
+    std::size_t exchanged_legs_ = 0, exchanged_arms_ = 0;
     bool held_ = false;
 };
 
