@@ -47,6 +47,11 @@ SETTINGS = {
     "default": [],
 }
 CLIPS = ["walk-16_15-normal", "walk-16_15-thin", "walk-16_15-heavy", "walk-16_15-az45", "hop-131_03-az45"]
+# The shared clips of other performers and motions (issue 18, 19).  The default library holds subjects 05
+# and 09, so their rows are not leave-one-subject-out (marked).
+MORE_CLIPS = ["walk-08_02-side", "run-09_03-side", "jump-13_11-az60", "dance-05_20-az30", "basketball-06_05-az45"]
+IN_LIBRARY = {"run-09_03-side", "dance-05_20-az30"}
+ONLINE = ["--online", "--online-out", os.devnull]
 CLIP_SOURCE = {"walk": "data/eval/mocap/asf-amc/16/16_15.amc", "hop": None}  # hop: ../shared BVH, below
 PAPER = {"normal": (1.5, 1.0, 1.9), "thin": (1.2, 1.4, 1.9), "heavy": (3.4, 1.2, 3.4), "noisy": (1.1, 0.9, 1.7)}
 TARGET_WALK = (2.5, 2.0, 2.5)
@@ -74,17 +79,22 @@ class Bench:
             run([self.tool("silo-track"), inp, "-l", library or self.a.library, "-o", out, "--quiet", "--no-overlays"] + opts)
         return json.load(open(os.path.join(out, "report.json")))
 
-    def score(self, tracked, truth, unbiased=False):
+    def score(self, tracked, truth, unbiased=False, labels=None):
         cmd = [self.tool("silo-eval"), tracked, truth, "--mirror", "--root-depth", "--json"] + (["--unbiased"] if unbiased else [])
-        m = json.loads(run(cmd))["mean_over_points"]
+        e = json.loads(run(cmd))
+        m = e["mean_over_points"]
+        if labels is not None:
+            labels.update(e.get("label_changes", {}))
         return (m["horizontal"], m["vertical"], m["line_of_sight"])
 
     def tracked(self, inp, truth, name, opts, library=None):
-        """(raw, unbiased, report) of one track."""
+        """(raw, unbiased, report, label changes) of one track."""
         out = os.path.join(self.work, name)
         rep = self.track(inp, out, opts, library)
         pts = os.path.join(out, "points20.json")
-        return self.score(pts, truth), self.score(pts, truth, True), rep
+        labels = {}
+        raw = self.score(pts, truth, labels=labels)
+        return raw, self.score(pts, truth, True), rep, labels
 
     def many(self, jobs):
         return list(self.pool.map(lambda j: self.tracked(*j), jobs))
@@ -92,6 +102,14 @@ class Bench:
 
 def fmt(t):
     return "%.2f / %.2f / %.2f" % t
+
+
+def fmt_labels(lab):
+    """Leg and arm label changes (share of frames off the clip's majority labelling), swaps.py's figures."""
+    if not lab:
+        return "-"
+    return "%d (%.0f%%) / %d (%.0f%%)" % (lab["legs"]["changes"], 100 * lab["legs"]["share_off_majority"],
+                                          lab["arms"]["changes"], 100 * lab["arms"]["share_off_majority"])
 
 
 def mean3(rows):
@@ -156,25 +174,35 @@ def main():
 
     # 1. The shared foreign clips.
     rows = {}
-    settings = list(SETTINGS.items()) + ([] if a.no_refine else [("default + refine", ["--refine"])])
-    jobs = [(os.path.join(sf, c, "mask_*.png"), os.path.join(sf, c, "points20.json"), "sf-%s-%s" % (c, s.replace(" ", "_").replace("+", "")), o)
-            for c in CLIPS for s, o in settings]
+    settings = list(SETTINGS.items()) + [("default, no relabelling", ["--no-relabel"]), ("default online", ONLINE)] + \
+        ([] if a.no_refine else [("default + refine", ["--refine"])])
+    more_settings = [("default", []), ("default, no relabelling", ["--no-relabel"]), ("default online", ONLINE)]
+    all_clips = [(c, settings) for c in CLIPS] + [(c, more_settings) for c in MORE_CLIPS if os.path.isdir(os.path.join(sf, c))]
+    jobs = [(os.path.join(sf, c, "mask_*.png"), os.path.join(sf, c, "points20.json"),
+             "sf-%s-%s" % (c, s.replace(" ", "_").replace("+", "").replace(",", "")), o) for c, ss in all_clips for s, o in ss]
     res = b.many(jobs)
     k = 0
-    for c in CLIPS:
-        for s, _ in settings:
+    for c, ss in all_clips:
+        for s, _ in ss:
             rows[(c, s)] = res[k]
             k += 1
     md.append("## 1. The shared foreign-body clips\n")
     md.append("20-point RMS in pixels, horizontal / vertical / line of sight (silo-eval --mirror --root-depth; "
-              "`--unbiased` removes each point's mean offset over the clip first).\n")
-    md.append("| clip | setting | raw | unbiased | frames/s | mean IoU |")
-    md.append("|---|---|---|---|---|---|")
-    for c in CLIPS:
-        for s, _ in settings:
-            raw, unb, rep = rows[(c, s)]
-            md.append("| %s | %s | %s | %s | %.0f | %.3f |" % (c, s, fmt(raw), fmt(unb), rep["tracking_fps"], rep["mean_iou"]))
+              "`--unbiased` removes each point's mean offset over the clip first).  Labels: left/right label changes of "
+              "the legs / the arms through the clip against the truth, and the share of frames off the clip's majority "
+              "labelling (silo-eval's figures, those of ../shared/tools/swaps.py; tested equal).  \"no relabelling\": "
+              "`--no-relabel` (the chain's own left and right, include/silo/track/limb_labels.hpp); \"online\": "
+              "`--online` at the default delay.  Clips marked * are of a subject the default library holds.\n")
+    md.append("| clip | setting | raw | unbiased | labels: legs / arms | frames/s | mean IoU |")
+    md.append("|---|---|---|---|---|---|---|")
+    for c, ss in all_clips:
+        for s, _ in ss:
+            raw, unb, rep, lab = rows[(c, s)]
+            md.append("| %s%s | %s | %s | %s | %s | %.0f | %.3f |" % (c, " *" if c in IN_LIBRARY else "", s, fmt(raw), fmt(unb),
+                                                                  fmt_labels(lab), rep["tracking_fps"], rep["mean_iou"]))
     md.append("")
+    md.append("Targets (issue 18): 0 leg label changes on every walk, batch and online; arms at most 1 change and at most "
+              "10% of frames off the majority; online within 10% of batch on every axis.\n")
     md.append("Targets (issue 12): foreign side walks %.1f / %.1f / %.1f raw, and at or below the paper's Fig. 8 with "
               "--unbiased (normal 1.5 / 1.0 / 1.9, thin 1.2 / 1.4 / 1.9, heavy 3.4 / 1.2 / 3.4); clips at 45 degrees at "
               "most twice those.\n" % TARGET_WALK)

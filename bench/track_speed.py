@@ -20,6 +20,7 @@ from bench_common import ROOT, add_tool_arguments, run, tools_and_library
 
 SETTINGS = [
     ("default (body pass)", []),
+    ("default, no relabelling", ["--no-relabel"]),
     ("default, online", ["--online", "--online-out", os.devnull]),
     ("no body pass, first order (the default before)", ["--no-calibrate", "--no-fit", "--first-order", "--lambda", "1"]),
     ("no body pass, second order, 40 hits", ["--no-calibrate", "--no-fit", "--second-order", "--hits", "40", "--lambda", "0.5", "--lambda2", "0.5"]),

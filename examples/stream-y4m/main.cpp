@@ -41,7 +41,8 @@ void print_help() {
         "  --storage           print the bytes frame_tracker needs for this stream and exit\n\n"
         "Output: per frame one line: frame, the 38 pose parameters (silo-track's poses.csv columns),\n"
         "tracked (0/1), then the 20 points of interest as x y depth in image pixels.  Lines come\n"
-        "--delay after their frame (plus 11-16 frames with smoothing); the last ones at the end.\n\n"
+        "--delay after their frame, plus the 8 frames after which the legs' and arms' labels are decided\n"
+        "(include/silo/track/limb_labels.hpp), plus 11-16 frames with smoothing; the last ones at the end.\n\n"
         "Examples:\n"
         "  ffmpeg -i walk.mp4 -f yuv4mpegpipe - | silo-stream -l default.silo > poses.txt\n"
         "  silo-stream -l default.silo --second-order --hits 30 < walk.y4m\n");
