@@ -900,7 +900,7 @@ int main(int argc, char** argv) {
         relabel_rep = silo::relabel_limbs(bd, raw, n, std::span<const bool>(tracked.get(), n), lopt, label_lag, swapped_limbs);
         silo::fill_skipped_poses(path, raw);
     };
-    const bool relabel_batch = relabel && !online;
+    const bool relabel_batch = relabel && !online && oracle_path.empty(); // the oracle's labels are the truth's
     if (relabel_batch && !(calibrate && body_hits > 0)) relabel_raw(dims);
     const double t_chain = seconds_since(t0);
     // The performer's body, and every pose laid onto its mask with it.
@@ -1272,8 +1272,9 @@ int main(int argc, char** argv) {
         relabel_rep.swapped_legs = ft->exchanged_legs();
         relabel_rep.swapped_arms = ft->exchanged_arms();
     }
-    rep += std::string(",\n \"labels\": {\"relabel\": ") + (relabel ? "true" : "false") + ", \"lag_frames\": " +
-           std::to_string(relabel ? label_lag : 0) + ", \"legs_exchanged_frames\": " + std::to_string(relabel_rep.swapped_legs) +
+    const bool relabelled = relabel && (online || oracle_path.empty());
+    rep += std::string(",\n \"labels\": {\"relabel\": ") + (relabelled ? "true" : "false") + ", \"lag_frames\": " +
+           std::to_string(relabelled ? label_lag : 0) + ", \"legs_exchanged_frames\": " + std::to_string(relabel_rep.swapped_legs) +
            ", \"arms_exchanged_frames\": " + std::to_string(relabel_rep.swapped_arms) + "}";
     {
         const silo::body_proportions bp = silo::measure_proportions(body_dims);
