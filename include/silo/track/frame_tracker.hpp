@@ -25,7 +25,7 @@
 // Memory: storage_bytes(...) caller bytes, carved by init(); nothing is
 //   allocated after it (tests/track/no_allocation_test.cpp).  At 320 x 240 with
 //   the default library: tracker_storage() (the tracker's part, docs/embedded.md)
-//   plus 312 bytes a frame of the pose ring (113 frames by default) and 29 KB of
+//   plus 312 bytes a frame of the pose ring (121 frames by default) and 29 KB of
 //   smoothing, plus, when
 //   it segments, about 135 bytes a pixel (model, graph cut, components, prior, person selector).
 // Errors: frame_tracker_status from init(); per frame the tracker's report.
@@ -102,7 +102,11 @@ public:
     /// from a batch run beyond rounding.
     static constexpr std::size_t ring_frames(const frame_tracker_options& o) noexcept {
         const std::size_t bl = o.spline.block_length, step = bl > o.spline.overlap ? bl - o.spline.overlap : 1;
-        return 2 * bl + 2 * step + o.delay_frames + 2 + o.max_gap_frames;
+        return 2 * bl + 2 * step + o.delay_frames + 2 + o.max_gap_frames + label_lag_frames(o);
+    }
+    /// Frames a committed pose waits for its labels (0 without relabelling).
+    static constexpr std::size_t label_lag_frames(const frame_tracker_options& o) noexcept {
+        return o.relabel ? std::min(o.label_lag, limb_labeller::max_lag) : 0;
     }
     /// Frames of the widest smoothing window (3 blocks around a frame, or the clip's tail).
     static constexpr std::size_t smooth_frames(const frame_tracker_options& o) noexcept {
@@ -132,7 +136,7 @@ public:
 
     /// Committed frames that wait for their labelling (limb_labels.hpp) before they enter the ring.
     static constexpr std::size_t pending_capacity(const frame_tracker_options& o) noexcept {
-        return o.relabel ? std::min(o.label_lag, limb_labeller::max_lag) + 2 : 1;
+        return o.relabel ? label_lag_frames(o) + 2 : 1;
     }
 
     /// The tracker's part of storage_bytes (what silo-track reports as tracker_storage_bytes).
@@ -348,7 +352,8 @@ public:
         const std::size_t f = emitted_;
         // Frames below `oldest` may be gone from the ring by the time more are committed (the next
         // push commits one, finish() up to delay + 1): a window reaching below it cannot wait.
-        const std::size_t reserve = finished_ ? 0 : opt_.delay_frames + 1;
+        // (finish() commits the delay's frames and releases the label lag's at once)
+        const std::size_t reserve = finished_ ? 0 : opt_.delay_frames + 1 + label_lag_frames(opt_);
         const std::size_t oldest = committed_ + reserve > ring_n_ ? committed_ + reserve - ring_n_ : 0;
         bool forced = oldest > window_start(f); // the ring is about to drop frames this one's smoothing needs
         if (!opt_.smooth) {
