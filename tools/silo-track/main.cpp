@@ -759,13 +759,9 @@ int main(int argc, char** argv) {
             else silo::cli::feed_back_silhouette(*trk, f, log[f].report, dims, width, height, fitted_prior, seg);
         }
         if (online) take_committed();
-        // (the frames that wait for their labels are decided now, with the look-ahead they have: the
-        // body is calibrated on the same frames whatever the label lag)
-        if (online && !ob.calibrated && path.size() + ft->labelling_frames() >= calibration_window) {
-            ft->release_labels();
-            take_committed();
+        // (on frames whose labels are decided: the label lag later than the chain's commit)
+        if (online && !ob.calibrated && path.size() >= calibration_window)
             if (int rc = calibrate_online()) return rc;
-        }
         log[f].seconds = seconds_since(t0);
         t_track += log[f].seconds;
         if (log[f].report.status == silo::tracker_status::skipped) ++skipped;
