@@ -102,6 +102,26 @@ std::string other_side(const std::string& n) {
     return n;
 }
 
+// ../shared/tools/NAME and the synthetic clips, with python3 to run it; false (said why) to skip.
+bool reference_script(const std::string& name, fs::path& script, fs::path& clips) {
+    const fs::path shared = silo::test::shared_dir();
+    if (shared.empty()) {
+        MESSAGE(silo::test::no_shared_message());
+        return false;
+    }
+    script = shared / "tools" / name;
+    clips = shared / "data" / "synth-foreign";
+    if (!fs::exists(script) || !fs::is_directory(clips)) {
+        MESSAGE("../shared has no tools/" << name << " or data/synth-foreign: skipping the comparison with it");
+        return false;
+    }
+    if (silo::test::run_command("python3 -c 'import json, math, argparse'").exit_code != 0) {
+        MESSAGE("python3 not found: skipping the comparison with " << name);
+        return false;
+    }
+    return true;
+}
+
 } // namespace
 
 TEST_CASE("points RMS: known answers for the shift, --unbiased, --root-depth and the mirrored labelling") {
@@ -192,20 +212,8 @@ TEST_CASE("points RMS: known answers for the shift, --unbiased, --root-depth and
 }
 
 TEST_CASE("silo-eval reads the synthetic clips' points20.json and agrees with points20-rms.py to 0.01 px") {
-    const fs::path shared = silo::test::shared_dir();
-    if (shared.empty()) {
-        MESSAGE(silo::test::no_shared_message());
-        return;
-    }
-    const fs::path script = shared / "tools" / "points20-rms.py", clips = shared / "data" / "synth-foreign";
-    if (!fs::exists(script) || !fs::is_directory(clips)) {
-        MESSAGE("../shared has no tools/points20-rms.py or data/synth-foreign: skipping the comparison with it");
-        return;
-    }
-    if (silo::test::run_command("python3 -c 'import json, math, argparse'").exit_code != 0) {
-        MESSAGE("python3 not found: skipping the comparison with points20-rms.py");
-        return;
-    }
+    fs::path script, clips;
+    if (!reference_script("points20-rms.py", script, clips)) return;
     const fs::path dir = silo::test::fresh_temp_dir("eval-points20");
     std::size_t compared = 0;
     auto compare = [&](const fs::path& track, const fs::path& truth, const std::string& options) {
@@ -336,20 +344,8 @@ TEST_CASE("label changes: known answers (a swapped stretch, undecided frames, th
 }
 
 TEST_CASE("silo-eval's label changes equal swaps.py's on real and made-up tracks") {
-    const fs::path shared = silo::test::shared_dir();
-    if (shared.empty()) {
-        MESSAGE(silo::test::no_shared_message());
-        return;
-    }
-    const fs::path script = shared / "tools" / "swaps.py", clips = shared / "data" / "synth-foreign";
-    if (!fs::exists(script) || !fs::is_directory(clips)) {
-        MESSAGE("../shared has no tools/swaps.py or data/synth-foreign: skipping the comparison with it");
-        return;
-    }
-    if (silo::test::run_command("python3 -c 'import json'").exit_code != 0) {
-        MESSAGE("python3 not found: skipping the comparison with swaps.py");
-        return;
-    }
+    fs::path script, clips;
+    if (!reference_script("swaps.py", script, clips)) return;
     const fs::path dir = silo::test::fresh_temp_dir("eval-swaps");
     std::size_t compared = 0, with_changes = 0;
     auto compare = [&](const fs::path& track, const fs::path& truth) {
