@@ -308,9 +308,12 @@ def main():
                   ">= 0.80 on >= 90% of them.\n")
         md.append("| clip | setting | clear frames | mean IoU | frames >= 0.80 |")
         md.append("|---|---|---|---|---|")
-        jobs = [(c, s, os.path.join(casia, c + "-090.avi"), os.path.join(a.work, "casia-%s-%s" % (c, s.replace(" ", "_"))),
-                 SETTINGS[s] + ["--background", "plate:" + os.path.join(casia, "001-bkgrd-090.avi")]) for c in CASIA
-                for s in ("old default", "default")]
+        casia_settings = {"old default": SETTINGS["old default"], "default": [],
+                          "default, --no-stride-labels": ["--no-stride-labels"]}
+        jobs = [(c, s, os.path.join(casia, c + "-090.avi"),
+                 os.path.join(a.work, "casia-%s-%s" % (c, s.replace(" ", "_").replace(",", "").replace("-", ""))),
+                 o + ["--background", "plate:" + os.path.join(casia, "001-bkgrd-090.avi")]) for c in CASIA
+                for s, o in casia_settings.items()]
         reps = list(b.pool.map(lambda j: b.track(j[2], j[3], j[4]), jobs))
         series = []
         for (c, s, _, _, _), rep in zip(jobs, reps):
@@ -318,8 +321,9 @@ def main():
             ious = [f["iou"] for f in clear]
             md.append("| %s | %s | %d | %.3f | %.0f%% |" % (c, s, len(ious), statistics.mean(ious) if ious else 0,
                                                            100 * sum(1 for v in ious if v >= 0.8) / max(1, len(ious))))
-            series.append(("%s %s" % (c, "before" if s != "default" else "after"), COLOURS[CASIA.index(c)],
-                           [f["iou"] if (f["status"] == "ok" and not f["at_border"]) else None for f in rep["per_frame"]]))
+            if s in ("old default", "default"):  # the plot: before and after
+                series.append(("%s %s" % (c, "before" if s != "default" else "after"), COLOURS[CASIA.index(c)],
+                               [f["iou"] if (f["status"] == "ok" and not f["at_border"]) else None for f in rep["per_frame"]]))
         md.append("")
         if a.write:
             svg = os.path.splitext(a.write)[0] + "-casia-iou.svg"

@@ -230,6 +230,7 @@ TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal t
     // (each line waits the delay, then the label lag: limb_labels.hpp)
     const nlohmann::json raw_rep = report_of(dir / "raw");
     CHECK(raw_rep["labels"]["lag_frames"].get<int>() == 8);
+    CHECK(raw_rep["labels"]["strides"] == true);
     CHECK(raw_rep["settings"]["lines_printed_while_streaming"].get<int>() >= 30 - 5 - 8 - 1);
     // A delay longer than the clip commits nothing until the end: exactly the batch result.
     r = silo::test::run_command(tool("silo-track") + q(dir / "clip.y4m") + common + chain + " --first-order --online --delay 10 -o " +

@@ -86,6 +86,11 @@ TEST_CASE("swap_limbs exchanges one group's sides and nothing else; twice is the
         }
     }
     CHECK(silo::swap_limbs(q, silo::limb_group::legs)[silo::index(pp::l_hip_flexion)] == q[silo::index(pp::r_hip_flexion)]);
+    // exchange_limbs applies decide()'s bits: 0 nothing, 1 legs, 2 arms, 3 both.
+    CHECK((silo::exchange_limbs(q, 0) - q).norm() == 0.0);
+    CHECK((silo::exchange_limbs(q, 1) - silo::swap_limbs(q, silo::limb_group::legs)).norm() == 0.0);
+    CHECK((silo::exchange_limbs(q, 2) - silo::swap_limbs(q, silo::limb_group::arms)).norm() == 0.0);
+    CHECK((silo::exchange_limbs(q, 3) - silo::swap_limbs(silo::swap_limbs(q, silo::limb_group::legs), silo::limb_group::arms)).norm() == 0.0);
 }
 
 TEST_CASE("limb labels: the view cost is small where the view cannot tell the sides apart and large where it can") {
@@ -97,15 +102,20 @@ TEST_CASE("limb labels: the view cost is small where the view cannot tell the si
     q[silo::index(pp::l_shoulder_elevation)] = -0.4;
     silo::pose_vector front = q;
     front[silo::index(pp::torso_yaw)] = 0.0;
+    auto exchange_cost = [&](const silo::pose_vector& p, silo::limb_group g) {
+        silo::body_pose_frames fk;
+        silo::forward_kinematics(dims, p, fk);
+        return silo::detail::label_frame(dims, p, fk, g, o).unary[1];
+    };
     for (const auto g : {silo::limb_group::legs, silo::limb_group::arms}) {
-        const auto side_cost = silo::detail::label_frame(dims, q, g, o).unary[1];
-        const auto front_cost = silo::detail::label_frame(dims, front, g, o).unary[1];
+        const auto side_cost = exchange_cost(q, g);
+        const auto front_cost = exchange_cost(front, g);
         CAPTURE(int(g));
         CHECK(front_cost > 100.0);            // pixels over the 6 points: the limbs' columns trade places
         CHECK(side_cost < 0.2 * front_cost);  // the side view sees the swing, not the spread
     }
     // The walk's own swing is in depth from the front: exchanging it costs little there either.
-    const auto walk_front = silo::detail::label_frame(dims, walk_pose(8, 0.45, 0.0), silo::limb_group::legs, o).unary[1];
+    const auto walk_front = exchange_cost(walk_pose(8, 0.45, 0.0), silo::limb_group::legs);
     CHECK(walk_front < 30.0);
 }
 

@@ -92,6 +92,7 @@ void print_help() {
         "                      jump across the body) and, in a steady walk or run, where the legs came together and\n"
         "                      parted again with the same foot in front (a crossing the chain turned back); the\n"
         "                      view must not see the difference (include/silo/track/limb_labels.hpp)\n"
+        "  --no-stride-labels  relabel by smoothness alone (not by the strides' alternation)\n"
         "  --label-lag N       frames after a frame that its labels are decided (default 8; 0..30); online the\n"
         "                      lines wait that much longer\n\n"
         "The performer's body (docs/tracking-foreign.md; on by default):\n"
@@ -321,7 +322,7 @@ int main(int argc, char** argv) {
     std::string lookup_memory; // per-view, bounded, or empty: per-view in batch, bounded online
     bool relabel = true; // one left and one right through the clip (limb_labels.hpp)
     std::size_t label_lag = 8;
-    silo::limb_label_options lopt;
+    silo::limb_label_options lopt; // --no-stride-labels
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         bool handled = false;
@@ -373,6 +374,8 @@ int main(int argc, char** argv) {
             label_lag = std::size_t(x);
         } else if (a == "--no-relabel") {
             relabel = false;
+        } else if (a == "--no-stride-labels") {
+            lopt.strides = false;
         } else if (a == "--no-jumps") {
             topt.kinetic_jumps = false;
         } else if (a == "--lookup-memory") {
@@ -781,7 +784,7 @@ int main(int argc, char** argv) {
     // Chain, then poses.
     auto t0 = clock_type::now();
     if (online) {
-        if (online && !ob.calibrated && (calibrate || fit_frames)) { // a stream shorter than the calibration window
+        if (!ob.calibrated && (calibrate || fit_frames)) { // a stream shorter than the calibration window: its waiting labels now
             ft->release_labels();
             take_committed();
         }
@@ -887,13 +890,12 @@ int main(int argc, char** argv) {
     }
     silo::fill_skipped_poses(path, raw);
     // One left and one right through the clip (limb_labels.hpp): the legs and arms of every
-    // tracked frame relabelled to the smoothest labelling, on the final chain's poses.
+    // tracked frame relabelled (smoothness; strides that alternate), on the final chain's poses.
     silo::relabel_report relabel_rep;
-    std::vector<std::uint8_t> swapped_limbs(n, 0);
     auto relabel_raw = [&](const silo::body_dimensions& bd) {
         std::unique_ptr<bool[]> tracked(new bool[n]);
         for (std::size_t f = 0; f < n; ++f) tracked[f] = path[f] != silo::viterbi_skipped;
-        relabel_rep = silo::relabel_limbs(bd, raw, n, std::span<const bool>(tracked.get(), n), lopt, label_lag, swapped_limbs);
+        relabel_rep = silo::relabel_limbs(bd, raw, n, std::span<const bool>(tracked.get(), n), lopt, label_lag);
         silo::fill_skipped_poses(path, raw);
     };
     const bool relabel_batch = relabel && !online && oracle_path.empty(); // the oracle's labels are the truth's
@@ -1269,8 +1271,10 @@ int main(int argc, char** argv) {
         relabel_rep.swapped_arms = ft->exchanged_arms();
     }
     const bool relabelled = relabel && (online || oracle_path.empty());
-    rep += std::string(",\n \"labels\": {\"relabel\": ") + (relabelled ? "true" : "false") + ", \"lag_frames\": " +
-           std::to_string(relabelled ? label_lag : 0) + ", \"legs_exchanged_frames\": " + std::to_string(relabel_rep.swapped_legs) +
+    rep += std::string(",\n \"labels\": {\"relabel\": ") + (relabelled ? "true" : "false") +
+           ", \"strides\": " + (relabelled && lopt.strides ? "true" : "false") +
+           ", \"lag_frames\": " + std::to_string(relabelled ? label_lag : 0) +
+           ", \"legs_exchanged_frames\": " + std::to_string(relabel_rep.swapped_legs) +
            ", \"arms_exchanged_frames\": " + std::to_string(relabel_rep.swapped_arms) + "}";
     {
         const silo::body_proportions bp = silo::measure_proportions(body_dims);

@@ -299,7 +299,7 @@ public:
         last_committed_count_ = 0;
         const std::size_t pending = trk_.frames() - trk_.committed_frames();
         if (pending && trk_.decode(fixed_) == pending) take_committed(pending);
-        while (pending_count_ > 0) release_pending(); // the last labels: the best of the whole clip's
+        while (pending_count_ > 0) release_pending(); // the last labels, with the look-ahead that is left
         finished_ = true;
     }
 
@@ -466,55 +466,48 @@ private:
         for (std::size_t j = 0; j < d; ++j) pv[static_cast<int>(j)] = pending_pose_[pending_first_ * d + j];
         pending_first_ = (pending_first_ + 1) % pending_n_;
         --pending_count_;
-        {
-            const std::size_t g = committed_;
-            if (g >= emitted_ + ring_n_) emitted_ = g - ring_n_ + 1; // not pulled in time: the oldest are dropped
-            ring_entry& e = ring_[slot(g)];
-            double* q = &ring_pose_[slot(g) * d];
-            e.state = pe.state;
-            e.zeta = 0;
-            ++committed_;
-            ++last_committed_count_;
-            if (pe.state == viterbi_skipped) {
-                if (last_real_ >= 0) std::memcpy(q, &ring_pose_[slot(static_cast<std::size_t>(last_real_)) * d], d * sizeof(double));
-                else std::fill(q, q + d, 0.0);
-                return;
-            }
-            if (opt_.relabel) {
-                const std::uint8_t swapped = labeller_.decide();
-                if (swapped & 1u) {
-                    pv = swap_limbs(pv, limb_group::legs);
-                    ++exchanged_legs_;
-                }
-                if (swapped & 2u) {
-                    pv = swap_limbs(pv, limb_group::arms);
-                    ++exchanged_arms_;
-                }
-            }
-            if (hook_) hook_(hook_context_, g, pv);
-            for (std::size_t j = 0; j < d; ++j) q[j] = pv[static_cast<int>(j)];
-            e.zeta = pe.zeta;
-            // Interpolate the gap (the part still in the ring) between the previous real frame and g.
-            const std::size_t oldest = committed_ > ring_n_ ? committed_ - ring_n_ : 0;
-            if (last_real_ < 0) {
-                for (std::size_t h = std::max(oldest, emitted_); h < g; ++h) std::memcpy(&ring_pose_[slot(h) * d], q, d * sizeof(double));
-            } else {
-                const std::size_t a = static_cast<std::size_t>(last_real_);
-                const double* qa = &ring_pose_[slot(a) * d];
-                for (std::size_t h = std::max({a + 1, oldest, emitted_}); h < g; ++h) {
-                    if (a < oldest) break; // the gap's start left the ring: keep holding
-                    const double t = double(h - a) / double(g - a);
-                    double* qh = &ring_pose_[slot(h) * d];
-                    for (std::size_t j = 0; j < d; ++j) {
-                        const double va = qa[j];
-                        double vb = q[j];
-                        if (j == std::size_t(index(pose_parameter::torso_yaw))) vb = nearest_turn(vb, va);
-                        qh[j] = va + t * (vb - va);
-                    }
-                }
-            }
-            last_real_ = static_cast<long>(g);
+        const std::size_t g = committed_;
+        if (g >= emitted_ + ring_n_) emitted_ = g - ring_n_ + 1; // not pulled in time: the oldest are dropped
+        ring_entry& e = ring_[slot(g)];
+        double* q = &ring_pose_[slot(g) * d];
+        e.state = pe.state;
+        e.zeta = 0;
+        ++committed_;
+        ++last_committed_count_;
+        if (pe.state == viterbi_skipped) {
+            if (last_real_ >= 0) std::memcpy(q, &ring_pose_[slot(static_cast<std::size_t>(last_real_)) * d], d * sizeof(double));
+            else std::fill(q, q + d, 0.0);
+            return;
         }
+        if (opt_.relabel) {
+            const std::uint8_t swapped = labeller_.decide();
+            exchanged_legs_ += swapped & 1u;
+            exchanged_arms_ += (swapped >> 1) & 1u;
+            pv = exchange_limbs(pv, swapped);
+        }
+        if (hook_) hook_(hook_context_, g, pv);
+        for (std::size_t j = 0; j < d; ++j) q[j] = pv[static_cast<int>(j)];
+        e.zeta = pe.zeta;
+        // Interpolate the gap (the part still in the ring) between the previous real frame and g.
+        const std::size_t oldest = committed_ > ring_n_ ? committed_ - ring_n_ : 0;
+        if (last_real_ < 0) {
+            for (std::size_t h = std::max(oldest, emitted_); h < g; ++h) std::memcpy(&ring_pose_[slot(h) * d], q, d * sizeof(double));
+        } else {
+            const std::size_t a = static_cast<std::size_t>(last_real_);
+            const double* qa = &ring_pose_[slot(a) * d];
+            for (std::size_t h = std::max({a + 1, oldest, emitted_}); h < g; ++h) {
+                if (a < oldest) break; // the gap's start left the ring: keep holding
+                const double t = double(h - a) / double(g - a);
+                double* qh = &ring_pose_[slot(h) * d];
+                for (std::size_t j = 0; j < d; ++j) {
+                    const double va = qa[j];
+                    double vb = q[j];
+                    if (j == std::size_t(index(pose_parameter::torso_yaw))) vb = nearest_turn(vb, va);
+                    qh[j] = va + t * (vb - va);
+                }
+            }
+        }
+        last_real_ = static_cast<long>(g);
     }
 
     // Skipped frames between real frames a < b (both in the ring) interpolated again.

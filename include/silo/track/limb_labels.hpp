@@ -32,10 +32,10 @@
 //     and a batch run that chain the same path get the same labels).
 // Input -> output: poses (38 parameters, camera-relative) -> the same poses,
 //   some with a limb group's sides exchanged; which, per frame.
-// Complexity: per frame 5 forward kinematics, 8 x 6 point distances and a walk
+// Complexity: per frame 4 forward kinematics, 8 x 6 point distances and a walk
 //   back over at most `lag` frames per look-ahead frame.
 // Memory: limb_labeller holds two frames' points and max_lag + 3 frames of
-//   back pointers and spreads (about 1.5 KB).  Nothing is allocated.
+//   back pointers and spreads (about 2 KB).  Nothing is allocated.
 // Errors: none; frames not tracked are passed over (the change of velocity
 //   across them is taken per frame of the gap).
 #pragma once
@@ -80,6 +80,14 @@ inline pose_vector swap_limbs(const pose_vector& q, limb_group g) noexcept {
     return m;
 }
 
+/// The pose with the groups named by `bits` exchanged (bit 0 legs, bit 1 arms: what
+/// limb_labeller::decide() returns).
+inline pose_vector exchange_limbs(pose_vector q, std::uint8_t bits) noexcept {
+    if (bits & 1u) q = swap_limbs(q, limb_group::legs);
+    if (bits & 2u) q = swap_limbs(q, limb_group::arms);
+    return q;
+}
+
 struct limb_label_options {
     bool legs = true, arms = true;
     /// Weight of the view cost (what an exchange changes in the image) against the change of
@@ -116,10 +124,7 @@ inline constexpr std::array<std::array<point_of_interest, 6>, 2> limb_point_list
      point_of_interest::l_hand, point_of_interest::r_hand},
 }};
 
-inline limb_points group_points(const body_dimensions& dims, const pose_vector& q, limb_group g, double depth_weight) noexcept {
-    body_pose_frames fk;
-    forward_kinematics(dims, q, fk);
-    const double s = q[index(pose_parameter::image_scale)];
+inline limb_points group_points(const body_pose_frames& fk, double s, limb_group g, double depth_weight) noexcept {
     limb_points out;
     for (std::size_t k = 0; k < 6; ++k) {
         const Eigen::Vector3d& m = fk.points[index(limb_point_list[static_cast<std::size_t>(g)][k])];
@@ -171,19 +176,24 @@ struct labelled_frame {
     std::array<double, 2> unary{0, 0};
 };
 
-inline labelled_frame label_frame(const body_dimensions& dims, const pose_vector& q, limb_group g, const limb_label_options& o) noexcept {
+/// @param fk  the forward kinematics of q (shared by both groups)
+inline labelled_frame label_frame(const body_dimensions& dims, const pose_vector& q, const body_pose_frames& fk, limb_group g,
+                                  const limb_label_options& o) noexcept {
+    const double s = q[index(pose_parameter::image_scale)];
+    body_pose_frames fk_swapped;
+    forward_kinematics(dims, swap_limbs(q, g), fk_swapped);
     labelled_frame f;
-    f.points[0] = group_points(dims, q, g, o.depth_weight);
-    f.points[1] = group_points(dims, swap_limbs(q, g), g, o.depth_weight);
+    f.points[0] = group_points(fk, s, g, o.depth_weight);
+    f.points[1] = group_points(fk_swapped, s, g, o.depth_weight);
     f.unary[1] = o.view_weight * view_cost(f.points[0], f.points[1]) + o.swap_bias_px;
     return f;
 }
 } // namespace detail
 
-/// Online: the batch's labelling with a fixed lag.  Tracked frames are pushed as they come; the
-/// labelling of a frame is decided once `lag` more frames have been pushed (or at flush()), as the
-/// best labelling of everything pushed so far that agrees with the decisions already made, and it
-/// never changes afterwards.  With a lag of at least the clip's length it is relabel_limbs()'s.
+/// Online: the labelling with a fixed lag.  Tracked frames are pushed as they come; decide() fixes
+/// the oldest undecided one (due() once `lag` more have been pushed; at the end of a stream, every
+/// one left) as the best labelling of everything pushed so far that agrees with the decisions
+/// already made, and it never changes afterwards.  relabel_limbs() makes the same calls over a clip.
 class limb_labeller {
 public:
     static constexpr std::size_t max_lag = 30;
@@ -209,10 +219,12 @@ public:
     void push(const body_dimensions& dims, const pose_vector& q, std::size_t frame) noexcept {
         if (pushed_ > 0 && frame <= last_frame_) frame = last_frame_ + 1;
         const double dt = pushed_ > 0 ? double(frame - last_frame_) : 1.0;
+        body_pose_frames fk;
+        if (opt_.legs || opt_.arms) forward_kinematics(dims, q, fk);
         for (std::size_t gi = 0; gi < 2; ++gi) {
             group_state& g = groups_[gi];
             if (!enabled(gi)) continue;
-            const detail::labelled_frame cur = detail::label_frame(dims, q, static_cast<limb_group>(gi), opt_);
+            const detail::labelled_frame cur = detail::label_frame(dims, q, fk, static_cast<limb_group>(gi), opt_);
             std::array<std::uint8_t, 4>& back = g.back[pushed_ % ring];
             if (pushed_ == 0) {
                 for (int k = 0; k < 4; ++k) g.cost[k] = k < 2 ? cur.unary[k] : inf; // pair (fake 0, c)
@@ -393,15 +405,9 @@ inline relabel_report relabel_limbs(const body_dimensions& dims, std::span<doubl
         if (!is_tracked(f)) return;
         const std::uint8_t s = lab.decide();
         if (!s) return;
-        pose_vector q = pose_at(f);
-        if (s & 1u) {
-            q = swap_limbs(q, limb_group::legs);
-            ++rep.swapped_legs;
-        }
-        if (s & 2u) {
-            q = swap_limbs(q, limb_group::arms);
-            ++rep.swapped_arms;
-        }
+        rep.swapped_legs += s & 1u;
+        rep.swapped_arms += (s >> 1) & 1u;
+        const pose_vector q = exchange_limbs(pose_at(f), s);
         for (std::size_t j = 0; j < d; ++j) poses[f * d + j] = q[static_cast<int>(j)];
         if (f < swapped.size()) swapped[f] = s;
     };
