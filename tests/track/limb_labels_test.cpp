@@ -103,9 +103,8 @@ TEST_CASE("limb labels: the view cost is small where the view cannot tell the si
     silo::pose_vector front = q;
     front[silo::index(pp::torso_yaw)] = 0.0;
     auto exchange_cost = [&](const silo::pose_vector& p, silo::limb_group g) {
-        silo::body_pose_frames fk;
-        silo::forward_kinematics(dims, p, fk);
-        return silo::detail::label_frame(dims, p, fk, g, o).unary[1];
+        const auto chained = silo::detail::chained_points(dims, p, o.depth_weight);
+        return silo::detail::label_frame(dims, p, chained[std::size_t(g)], g, o).unary[1];
     };
     for (const auto g : {silo::limb_group::legs, silo::limb_group::arms}) {
         const auto side_cost = exchange_cost(q, g);

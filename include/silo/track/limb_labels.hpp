@@ -176,15 +176,22 @@ struct labelled_frame {
     std::array<double, 2> unary{0, 0};
 };
 
-/// @param fk  the forward kinematics of q (shared by both groups)
-inline labelled_frame label_frame(const body_dimensions& dims, const pose_vector& q, const body_pose_frames& fk, limb_group g,
-                                  const limb_label_options& o) noexcept {
+/// The chained pose's points of both groups from one forward kinematics.
+inline std::array<limb_points, 2> chained_points(const body_dimensions& dims, const pose_vector& q, double depth_weight) noexcept {
+    body_pose_frames fk;
+    forward_kinematics(dims, q, fk);
     const double s = q[index(pose_parameter::image_scale)];
+    return {group_points(fk, s, limb_group::legs, depth_weight), group_points(fk, s, limb_group::arms, depth_weight)};
+}
+
+/// @param chained  the group's points of q itself (chained_points)
+inline labelled_frame label_frame(const body_dimensions& dims, const pose_vector& q, const limb_points& chained, limb_group g,
+                                  const limb_label_options& o) noexcept {
     body_pose_frames fk_swapped;
     forward_kinematics(dims, swap_limbs(q, g), fk_swapped);
     labelled_frame f;
-    f.points[0] = group_points(fk, s, g, o.depth_weight);
-    f.points[1] = group_points(fk_swapped, s, g, o.depth_weight);
+    f.points[0] = chained;
+    f.points[1] = group_points(fk_swapped, q[index(pose_parameter::image_scale)], g, o.depth_weight);
     f.unary[1] = o.view_weight * view_cost(f.points[0], f.points[1]) + o.swap_bias_px;
     return f;
 }
@@ -219,12 +226,14 @@ public:
     void push(const body_dimensions& dims, const pose_vector& q, std::size_t frame) noexcept {
         if (pushed_ > 0 && frame <= last_frame_) frame = last_frame_ + 1;
         const double dt = pushed_ > 0 ? double(frame - last_frame_) : 1.0;
-        body_pose_frames fk;
-        if (opt_.legs || opt_.arms) forward_kinematics(dims, q, fk);
+        // One forward kinematics of the chained pose for both groups (its frames do not stay on the
+        // stack while the exchanged poses' are computed: a microcontroller's stack is small).
+        const std::array<limb_points, 2> chained =
+            opt_.legs || opt_.arms ? detail::chained_points(dims, q, opt_.depth_weight) : std::array<limb_points, 2>{};
         for (std::size_t gi = 0; gi < 2; ++gi) {
             group_state& g = groups_[gi];
             if (!enabled(gi)) continue;
-            const detail::labelled_frame cur = detail::label_frame(dims, q, fk, static_cast<limb_group>(gi), opt_);
+            const detail::labelled_frame cur = detail::label_frame(dims, q, chained[gi], static_cast<limb_group>(gi), opt_);
             std::array<std::uint8_t, 4>& back = g.back[pushed_ % ring];
             if (pushed_ == 0) {
                 for (int k = 0; k < 4; ++k) g.cost[k] = k < 2 ? cur.unary[k] : inf; // pair (fake 0, c)
