@@ -31,7 +31,7 @@ bool parse_int(std::string_view s, long long& out) {
 
 std::string quoted(std::string_view s) {
     std::string out = "'";
-    for (char c : s.substr(0, 40)) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+    for (char c : s.substr(0, 40)) out += (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) ? '?' : c;
     if (s.size() > 40) out += "...";
     out += "'";
     return out;
@@ -266,11 +266,33 @@ parse_result y4m_reader::read_frame(bool& got) {
         return ok; // clean end of stream
     }
     const std::string frame_no = std::to_string(frames_ + 1);
+    if (line.back() != '\n' && line.size() < frame_magic.size() && frame_magic.substr(0, line.size()) == line)
+        return error(parse_status::unexpected_end, start + line.size(),
+                     "frame " + frame_no + " header at byte offset " + std::to_string(start) +
+                         ": the stream ends inside its 'FRAME'");
     if (line.compare(0, frame_magic.size(), frame_magic) != 0 ||
         (line.size() > frame_magic.size() && line[frame_magic.size()] != ' ' && line[frame_magic.size()] != '\n')) {
-        return error(parse_status::unexpected_token, start,
-                     "frame " + frame_no + " header at byte offset " + std::to_string(start) +
-                         ": expected 'FRAME', found " + quoted(line.substr(0, 16)));
+        const std::string at = "frame " + frame_no + " header at byte offset " + std::to_string(start) + ": ";
+        if (line.compare(0, magic.size(), magic) == 0) {
+            // A second stream header where a frame should start: two streams glued together
+            // (cat a.y4m b.y4m), or a producer that restarted, perhaps at another size.
+            y4m_header next;
+            const std::string was = std::to_string(header_.width) + "x" + std::to_string(header_.height);
+            std::string what = at + "a new stream header " + quoted(line.substr(0, line.size() - (line.back() == '\n'))) +
+                               " where a FRAME was expected";
+            if (parse_y4m_header(line.back() == '\n' ? line : line + '\n', next, source_, limits_).ok() &&
+                (next.width != header_.width || next.height != header_.height))
+                what += ": the frame size changes from " + was + " to " + std::to_string(next.width) + "x" +
+                        std::to_string(next.height) + " mid-stream, which one y4m stream cannot do";
+            else
+                what += " (concatenated streams?): one y4m stream has one header; this one's frames are " + was;
+            return error(parse_status::unexpected_token, start, what);
+        }
+        std::string what = at + "expected 'FRAME', found " + quoted(line.substr(0, 16));
+        if (frames_ > 0)
+            what += " (after frame " + std::to_string(frames_) + "'s " + std::to_string(header_.frame_bytes()) +
+                    " bytes of picture data: a frame of another size, or a corrupt stream)";
+        return error(parse_status::unexpected_token, start, what);
     }
     if (line.back() != '\n') {
         if (line.size() >= limits_.max_header_line)

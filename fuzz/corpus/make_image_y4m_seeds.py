@@ -157,6 +157,9 @@ def clips():
     write("y4m", "c444_1x1_0f.y4m", y4m(1, 1, "444", 0))
     # Cut: the second frame stops half way.
     write("y4m", "invalid_truncated_frame.y4m", y4m(4, 4, "420jpeg", 2)[:-10])
+    # Two streams glued together (cat a.y4m b.y4m), the second of another size: the reader
+    # names the second header where frame 2 should begin.
+    write("y4m", "invalid_second_header_resized.y4m", y4m(4, 2, "mono", 1) + y4m(8, 4, "mono", 1))
 
 
 if __name__ == "__main__":

@@ -154,8 +154,34 @@ TEST_CASE("io: y4m reader reports broken frames at their byte offset") {
         const silo::io::parse_result r = rd.next(rgb, got);
         CHECK(r.status == silo::io::parse_status::unexpected_token);
         CHECK(r.byte_offset == 36);
-        CHECK(r.description() == "bad.y4m: frame 2 header at byte offset 36: expected 'FRAME', found 'FRAMX?'");
+        CHECK(r.description() == "bad.y4m: frame 2 header at byte offset 36: expected 'FRAME', found 'FRAMX?' (after frame 1's 8 "
+                                 "bytes of picture data: a frame of another size, or a corrupt stream)");
         std::fclose(f);
+    }
+    SUBCASE("a second stream header mid-stream: another frame size, or the same one") {
+        for (const bool resized : {true, false}) {
+            const std::string s = header + "FRAME\n" + std::string(8, 'a') +
+                                  (resized ? "YUV4MPEG2 W8 H4 Cmono\n" : header) + "FRAME\n" + std::string(resized ? 32 : 8, 'b');
+            std::FILE* f = stream_of(s);
+            silo::io::y4m_reader rd;
+            REQUIRE(rd.open(f, "two.y4m"));
+            std::vector<std::uint8_t> rgb;
+            bool got = false;
+            REQUIRE(rd.next(rgb, got));
+            const silo::io::parse_result r = rd.next(rgb, got);
+            CHECK(r.status == silo::io::parse_status::unexpected_token);
+            CHECK_FALSE(got);
+            CHECK(r.byte_offset == 36);
+            if (resized)
+                CHECK(r.description() == "two.y4m: frame 2 header at byte offset 36: a new stream header 'YUV4MPEG2 W8 H4 Cmono' "
+                                         "where a FRAME was expected: the frame size changes from 4x2 to 8x4 mid-stream, "
+                                         "which one y4m stream cannot do");
+            else
+                CHECK(r.description() == "two.y4m: frame 2 header at byte offset 36: a new stream header 'YUV4MPEG2 W4 H2 Cmono' "
+                                         "where a FRAME was expected (concatenated streams?): one y4m stream has one header; "
+                                         "this one's frames are 4x2");
+            std::fclose(f);
+        }
     }
     SUBCASE("FRAME glued to the picture data") {
         const std::string s = header + "FRAMEabcdefgh";

@@ -65,7 +65,9 @@ public:
     parse_result open(std::FILE* f, std::string source, const y4m_limits& limits = {});
 
     /// Read the next frame into `rgb` (resized to W*H*3 once).  `got` is false at a clean end of stream.
-    /// Errors: unexpected_token (no "FRAME"), unexpected_end (truncated frame), limit_exceeded.
+    /// Errors: unexpected_token (no "FRAME"; a second "YUV4MPEG2" header mid-stream is named as
+    /// such, with the frame size it would change to), unexpected_end (truncated frame), limit_exceeded.
+    /// Each names the 1-based frame and the byte offset where it starts.
     parse_result next(std::vector<std::uint8_t>& rgb, bool& got);
 
     /// Skip the next frame without converting it.
