@@ -9,6 +9,10 @@
 // Output: the columns of silo-track's poses.csv (frame + the 38 parameters), then "tracked" and
 // the 20 points of interest x y depth in pixels; one line per frame, in order, a delay after it
 // arrived.  Memory: frame_tracker::storage_bytes, allocated once before the first frame.
+// A bad frame (cut short, a header that is not FRAME, a second stream header: another frame
+// size) ends the stream there: the frames before it are finished and printed as at a clean end,
+// then the error (frame number and byte offset) goes to stderr and the exit status is 1.
+// Every line is flushed as it is printed (tests/tools/silo_stream_soak_test.cpp).
 #include "common/cli.hpp"
 
 #include "silo/body/pose_parameters.hpp"
@@ -17,9 +21,11 @@
 #include "silo/library/pose_library.hpp"
 #include "silo/track/frame_tracker.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,7 +48,10 @@ void print_help() {
         "Output: per frame one line: frame, the 38 pose parameters (silo-track's poses.csv columns),\n"
         "tracked (0/1), then the 20 points of interest as x y depth in image pixels.  Lines come\n"
         "--delay after their frame, plus the 8 frames after which the legs' and arms' labels are decided\n"
-        "(include/silo/track/limb_labels.hpp), plus 11-16 frames with smoothing; the last ones at the end.\n\n"
+        "(include/silo/track/limb_labels.hpp), plus 11-16 frames with smoothing; the last ones at the end.\n"
+        "Frames are numbered from 0.  A bad frame (truncated, no FRAME header, a new stream header)\n"
+        "ends the stream: the lines of every frame before it are printed, then the error goes to\n"
+        "stderr (1-based frame number, byte offset) and the exit status is 1.\n\n"
         "Examples:\n"
         "  ffmpeg -i walk.mp4 -f yuv4mpegpipe - | silo-stream -l default.silo > poses.txt\n"
         "  silo-stream -l default.silo --second-order --hits 30 < walk.y4m\n");
@@ -127,21 +136,43 @@ int main(int argc, char** argv) {
             line += buf;
         }
         line += '\n';
-        std::fwrite(line.data(), 1, line.size(), stdout);
-        std::fflush(stdout);
+        const bool ok = std::fwrite(line.data(), 1, line.size(), stdout) == line.size();
+        return std::fflush(stdout) == 0 && ok;
     };
     silo::io::frame fr;
     silo::committed_pose p;
+    std::size_t frames_in = 0, lines_out = 0;
+    // Print every pose that is final; false when stdout fails (a full disk; a closed pipe ends
+    // the process with SIGPIPE before that).
+    auto drain = [&]() {
+        while (trk->next_pose(p)) {
+            if (!print(p)) return false;
+            ++lines_out;
+        }
+        return true;
+    };
+    auto write_failed = [&]() {
+        return silo::cli::fail(tool, "cannot write the line of frame " + std::to_string(p.frame) + " to stdout: " + std::strerror(errno));
+    };
     for (;;) {
         bool got = false;
-        if (const auto r = src->next(fr, got); !r) return silo::cli::fail(tool, r.description());
+        if (const auto r = src->next(fr, got); !r) {
+            // The stream ends at the bad frame: the ones before it are finished as at a clean end.
+            trk->finish();
+            if (!drain()) return write_failed();
+            return silo::cli::fail(tool, r.description(),
+                                   "the stream ends there: " + std::to_string(frames_in) + " frames were read before it and " +
+                                       std::to_string(lines_out) + " lines printed" +
+                                       (lines_out ? " (frames 0.." + std::to_string(lines_out - 1) + ")" : std::string()));
+        }
         if (!got) break;
+        ++frames_in;
         const auto rep = trk->push_rgb({reinterpret_cast<const silo::rgb8*>(fr.rgb.data()), fr.width, fr.height});
         if (rep.status != silo::tracker_status::ok && rep.status != silo::tracker_status::skipped)
             return silo::cli::fail(tool, "frame " + std::to_string(fr.number) + ": " + silo::to_string(rep.status));
-        while (trk->next_pose(p)) print(p);
+        if (!drain()) return write_failed();
     }
     trk->finish();
-    while (trk->next_pose(p)) print(p);
+    if (!drain()) return write_failed();
     return 0;
 }
