@@ -12,10 +12,10 @@ come.  Every --sample-seconds it reads silo-stream's /proc/PID/status (VmRSS, Vm
 /proc/PID/stat (CPU time).  Checks, each printed with its figures:
   * lines: exactly one line per frame, frame numbers 0, 1, 2, ... in order, 100 fields each,
     no nan or inf anywhere; silo-stream and the generator exit 0 with nothing on stderr;
-  * memory: the peak RSS (VmHWM) at the end is not above the peak after the stream's first
+  * memory: the peak RSS (VmHWM) at the last line is not above the peak after the stream's first
     minute by more than --rss-tolerance-kb (default 128 KiB, 32 pages: the kernel's RSS counters
-    are approximate by tens of KiB), read from /proc while it runs and from wait4's ru_maxrss at
-    exit; the VmRSS samples' range and trend shown;
+    are approximate by tens of KiB), read from /proc while it runs; wait4's ru_maxrss at exit is
+    shown beside it (not checked: it can hold the parent's size); the VmRSS samples' range and trend;
   * time: the run split into (up to) 10 parts of whole cycles (the same motion in each): each
     part's CPU time per frame within --cpu-factor (default 1.25) of the parts' median, and its
     throughput (wall clock, which a busy machine moves) within --wall-factor (default 2);
@@ -183,8 +183,8 @@ def main():
             if expected % progress == 0:
                 print("  ... %d / %d lines, %.0f s, VmRSS %s KiB" % (expected, frames, time.monotonic() - t0, s[0] if s else "?"),
                       file=sys.stderr, flush=True)
-    # wait4: the exit status and the child's own peak RSS (ru_maxrss, KiB: its VmHWM at exit,
-    # after the end of stream's finish()), which /proc no longer shows once it has exited.
+    # wait4: the exit status and ru_maxrss (KiB), which /proc no longer shows once the child has
+    # exited; reported beside VmHWM, not checked (see the memory check).
     _, status, usage = os.wait4(st.pid, 0)
     st.returncode = os.waitstatus_to_exitcode(status)
     gen.wait()
@@ -232,10 +232,13 @@ def main():
     elif hwm1 is None or hwm_last is None:
         check(False, "VmHWM not read at the end of the first minute")
     else:
-        check(max(hwm_last, hwm_exit) - hwm1 <= a.rss_tolerance_kb,
-              "peak RSS (VmHWM): %d KiB after the first minute (line %d), %d KiB at line %d, %d KiB at exit (wait4 "
-              "ru_maxrss): %+d KiB (tolerance %d KiB)" % (hwm1, first_minute, hwm_last, last_hwm[0], hwm_exit,
-                                                          max(hwm_last, hwm_exit) - hwm1, a.rss_tolerance_kb))
+        # The check reads VmHWM, not ru_maxrss: a child started by vfork or posix_spawn runs in the
+        # parent's memory until exec, and Linux keeps that memory's high-water mark in the child's
+        # ru_maxrss, so it can be the parent's size (the test suite's binary showed it); reported only.
+        check(hwm_last - hwm1 <= a.rss_tolerance_kb,
+              "peak RSS (VmHWM): %d KiB after the first minute (line %d), %d KiB at line %d: %+d KiB (tolerance %d KiB); "
+              "%d KiB at exit (wait4 ru_maxrss, which can include the parent's)" % (
+                  hwm1, first_minute, hwm_last, last_hwm[0], hwm_last - hwm1, a.rss_tolerance_kb, hwm_exit))
 
     print("\ntime (%.0f s wall for the run: %.1f frames/s)" % (wall, frames / wall))
     parts = []

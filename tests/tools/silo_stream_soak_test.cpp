@@ -235,7 +235,10 @@ TEST_CASE("silo-stream soak: minutes of synthetic y4m on the fly, one line per f
     // Memory: the kernel's RSS counters are approximate by tens of KiB; 128 KiB is 32 pages.
     // (A sanitizer's allocator keeps freed memory in quarantine: reported, not checked.)
     const long tolerance_kib = 128;
-    const long hwm_end = std::max(r.hwm_last, r.maxrss_exit);
+    // Not ru_maxrss: posix_spawn runs the child in the parent's memory until exec, and Linux keeps
+    // that memory's high-water mark in the child's ru_maxrss, so it reports this test binary's own
+    // size when the suite has grown it (seen: 23 MB against silo-stream's 15 MB).  Reported only.
+    const long hwm_end = r.hwm_last;
     MESSAGE("silo-stream soak, " << r.frames << " frames (" << seconds << " s of stream), " << r.lines << " lines: VmRSS "
             << r.rss_first_minute << " KiB max in the first minute, " << r.rss_max_later << " KiB max after it; VmHWM "
             << r.hwm_first_minute << " KiB after the first minute, " << r.hwm_last << " KiB at the last line read, ru_maxrss "
