@@ -24,11 +24,15 @@
 
 #include "silo/base/image_view.hpp"
 #include "silo/base/point.hpp"
+#include "silo/base/rounding.hpp"
 #include "silo/contour/resample_contour.hpp"
 #include "silo/features/distance_transform.hpp"
 #include "silo/features/silhouette_descriptor.hpp"
 #include "silo/library/scan_kernels.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -146,7 +150,7 @@ inline bool chamfer_grid_distances(std::uint8_t* grid, std::span<std::byte> work
             const int pp = v[j];
             const double dx = static_cast<double>(q - pp);
             const float d = std::sqrt(static_cast<float>(dx * dx + f[pp]));
-            row[q] = d >= 255.0f ? std::uint8_t(255) : static_cast<std::uint8_t>(std::lround(d));
+            row[q] = d >= 255.0f ? std::uint8_t(255) : static_cast<std::uint8_t>(round_to_long(d));
         }
     }
     return true;
@@ -173,7 +177,7 @@ inline describe_status observe_silhouette(mask_view mask, std::span<std::byte> w
     constexpr float mid = static_cast<float>(chamfer_grid_side / 2);
     std::memset(grid, 0, chamfer_grid_bytes);
     auto mark = [&](float gx, float gy) {
-        const long ix = std::lround(gx), iy = std::lround(gy);
+        const long ix = round_to_long(gx), iy = round_to_long(gy);
         if (ix >= 0 && iy >= 0 && ix < long(chamfer_grid_side) && iy < long(chamfer_grid_side))
             grid[static_cast<std::size_t>(iy) * chamfer_grid_side + static_cast<std::size_t>(ix)] = 1;
     };
@@ -613,27 +617,53 @@ inline std::size_t lookup_scan_per_view(const observed_silhouette& obs, std::spa
 /// Reverse chamfer term of Eq. 3: mean distance (normalised units) from the observed border's
 /// 56 points to the closed polyline through a stored view's 56 border points.
 inline float observed_to_view_chamfer(const observed_silhouette& obs, const silhouette_descriptor& view) noexcept {
-    float px[descriptor_border_points], py[descriptor_border_points];
-    for (std::size_t i = 0; i < descriptor_border_points; ++i) {
-        px[i] = static_cast<float>(view.border[i][0]);
-        py[i] = static_cast<float>(view.border[i][1]);
+    // The polyline's segments a -> a + d, padded to whole groups of four (a padding segment repeats
+    // the first one, which changes no minimum).
+    constexpr std::size_t n = descriptor_border_points, groups = (n + 3) / 4;
+    alignas(16) float ax[4 * groups], ay[4 * groups], dx[4 * groups], dy[4 * groups], len2[4 * groups];
+    for (std::size_t i = 0; i < 4 * groups; ++i) {
+        const std::size_t a = i < n ? i : 0, b = a + 1 == n ? 0 : a + 1;
+        ax[i] = static_cast<float>(view.border[a][0]);
+        ay[i] = static_cast<float>(view.border[a][1]);
+        dx[i] = static_cast<float>(view.border[b][0]) - ax[i];
+        dy[i] = static_cast<float>(view.border[b][1]) - ay[i];
+        len2[i] = dx[i] * dx[i] + dy[i] * dy[i];
     }
     float sum = 0;
-    for (std::size_t j = 0; j < descriptor_border_points; ++j) {
+    for (std::size_t j = 0; j < n; ++j) {
         const float qx = obs.border[j].x, qy = obs.border[j].y;
+#if defined(__SSE2__)
+        // Four segments at a time, each lane the scalar arithmetic below operation for operation
+        // (IEEE division and min/max are exact), so the result is the same to the bit.  WHY: the
+        // chain scores every hit with this (56 x 56 point-segment distances), 14% of the chain's
+        // instructions before (callgrind: BENCHMARKS.md, issue 18's speed).
+        const __m128 vqx = _mm_set1_ps(qx), vqy = _mm_set1_ps(qy), zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+        __m128 best = _mm_set1_ps(1e30f);
+        for (std::size_t g = 0; g < 4 * groups; g += 4) {
+            const __m128 vax = _mm_load_ps(ax + g), vay = _mm_load_ps(ay + g), vdx = _mm_load_ps(dx + g), vdy = _mm_load_ps(dy + g);
+            const __m128 vl = _mm_load_ps(len2 + g);
+            const __m128 num = _mm_add_ps(_mm_mul_ps(_mm_sub_ps(vqx, vax), vdx), _mm_mul_ps(_mm_sub_ps(vqy, vay), vdy));
+            __m128 t = _mm_and_ps(_mm_cmpgt_ps(vl, zero), _mm_div_ps(num, vl)); // len2 > 0 ? num / len2 : 0
+            t = _mm_min_ps(_mm_max_ps(t, zero), one);                             // std::clamp(t, 0, 1)
+            const __m128 ex = _mm_sub_ps(_mm_add_ps(vax, _mm_mul_ps(t, vdx)), vqx);
+            const __m128 ey = _mm_sub_ps(_mm_add_ps(vay, _mm_mul_ps(t, vdy)), vqy);
+            best = _mm_min_ps(best, _mm_add_ps(_mm_mul_ps(ex, ex), _mm_mul_ps(ey, ey)));
+        }
+        alignas(16) float lane[4];
+        _mm_store_ps(lane, best);
+        sum += std::sqrt(std::min(std::min(lane[0], lane[1]), std::min(lane[2], lane[3])));
+#else
         float best = 1e30f;
-        for (std::size_t i = 0; i < descriptor_border_points; ++i) {
-            const std::size_t i2 = i + 1 == descriptor_border_points ? 0 : i + 1;
-            const float ax = px[i], ay = py[i], dx = px[i2] - ax, dy = py[i2] - ay;
-            const float len2 = dx * dx + dy * dy;
-            float t = len2 > 0 ? ((qx - ax) * dx + (qy - ay) * dy) / len2 : 0.0f;
+        for (std::size_t i = 0; i < n; ++i) {
+            float t = len2[i] > 0 ? ((qx - ax[i]) * dx[i] + (qy - ay[i]) * dy[i]) / len2[i] : 0.0f;
             t = std::clamp(t, 0.0f, 1.0f);
-            const float ex = ax + t * dx - qx, ey = ay + t * dy - qy;
+            const float ex = ax[i] + t * dx[i] - qx, ey = ay[i] + t * dy[i] - qy;
             best = std::min(best, ex * ex + ey * ey);
         }
         sum += std::sqrt(best);
+#endif
     }
-    return sum / static_cast<float>(descriptor_border_points);
+    return sum / static_cast<float>(n);
 }
 
 /// Symmetric chamfer zeta (Eq. 3) between an observed frame and a stored view, each direction
