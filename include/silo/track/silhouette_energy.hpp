@@ -39,6 +39,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 
 namespace silo {
@@ -115,41 +116,81 @@ inline bool observe_for_refinement(mask_view mask, std::span<std::byte> storage,
     const std::size_t cc_bytes = connected_components_workspace_bytes(W, H);
     auto* area = reinterpret_cast<std::int32_t*>(detail::align64(cc_ws + cc_bytes));
     std::byte* dt_ws = detail::align64(reinterpret_cast<std::byte*>(area + max_components(W, H) + 2));
-    const mutable_index_view lab(labels, W, H);
+    // Steps 1 and 2 work on the mask's bounding box grown by one pixel (clipped to the frame), not
+    // on the whole frame: every pixel outside the box is background joined to the frame's edge, and
+    // inside the crop exactly the background components that reach the crop's edge are those, so
+    // the blob, its filled holes and every label order are the same as on the whole frame.  WHY:
+    // the person is a few percent of a frame, and the two labellings of the whole frame were most
+    // of the cost of an observation (measured: BENCHMARKS.md, issue 18's speed).
+    int bx0 = W, bx1 = -1, by0 = H, by1 = -1;
+    for (int y = 0; y < H; ++y) {
+        const std::uint8_t* r = mask.row(y);
+        int x = 0;
+        while (x < W && !r[x]) ++x;
+        if (x == W) continue;
+        int xr = W - 1;
+        while (!r[xr]) --xr;
+        bx0 = std::min(bx0, x);
+        bx1 = std::max(bx1, xr);
+        by0 = std::min(by0, y);
+        by1 = y;
+    }
+    if (bx1 < 0) return false;
+    const int cx0 = std::max(0, bx0 - 1), cy0 = std::max(0, by0 - 1);
+    const int cw = std::min(W - 1, bx1 + 1) - cx0 + 1, ch = std::min(H - 1, by1 + 1) - cy0 + 1;
+    const std::size_t cpx = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
+    const mask_view crop(mask.row(cy0) + cx0, cw, ch, mask.stride);
+    const mutable_index_view lab(labels, cw, ch);
+    std::uint8_t* cclean = clean + (npx - cpx); // the crop's working copy, at the end of `clean`
     // 1. The largest 8-connected blob.
-    cc_result cr = label_components(mask, lab, std::span<std::byte>(cc_ws, cc_bytes), connectivity::eight);
+    cc_result cr = label_components(crop, lab, std::span<std::byte>(cc_ws, cc_bytes), connectivity::eight);
     if (cr.status != cc_status::ok || cr.count == 0) return false;
     std::fill(area, area + cr.count + 1, 0);
-    for (std::size_t i = 0; i < npx; ++i) ++area[labels[i]];
+    for (std::size_t i = 0; i < cpx; ++i) ++area[labels[i]];
     std::int32_t best = 1;
     for (std::int32_t c = 2; c <= cr.count; ++c)
         if (area[c] > area[best]) best = c;
     const std::int32_t body_area = area[best];
-    for (std::size_t i = 0; i < npx; ++i) clean[i] = labels[i] == best ? 255 : 0;
-    // 2. Fill its small holes: 4-connected background components off the frame's edge.
-    for (std::size_t i = 0; i < npx; ++i) clean[i] = clean[i] ? 0 : 255; // invert
-    cr = label_components(mask_view(clean, W, H), lab, std::span<std::byte>(cc_ws, cc_bytes), connectivity::four);
+    // 2. Fill its small holes: 4-connected background components off the frame's edge (the
+    //    inverted blob: 255 where the person is not).
+    for (std::size_t i = 0; i < cpx; ++i) cclean[i] = labels[i] == best ? 0 : 255;
+    cr = label_components(mask_view(cclean, cw, ch), lab, std::span<std::byte>(cc_ws, cc_bytes), connectivity::four);
     if (cr.status != cc_status::ok) return false;
     std::fill(area, area + cr.count + 1, 0);
-    for (std::size_t i = 0; i < npx; ++i) ++area[labels[i]];
-    for (int x = 0; x < W; ++x) area[labels[x]] = area[labels[static_cast<std::size_t>(H - 1) * W + x]] = -1;
-    for (int y = 0; y < H; ++y) area[labels[static_cast<std::size_t>(y) * W]] = area[labels[static_cast<std::size_t>(y) * W + W - 1]] = -1;
+    for (std::size_t i = 0; i < cpx; ++i) ++area[labels[i]];
+    for (int x = 0; x < cw; ++x) area[labels[x]] = area[labels[static_cast<std::size_t>(ch - 1) * cw + x]] = -1;
+    for (int y = 0; y < ch; ++y) area[labels[static_cast<std::size_t>(y) * cw]] = area[labels[static_cast<std::size_t>(y) * cw + cw - 1]] = -1;
     const double hole_max = hole_fraction * body_area;
-    for (std::size_t i = 0; i < npx; ++i) {
+    for (std::size_t i = 0; i < cpx; ++i) {
         const std::int32_t l = labels[i];
         // foreground of the inverted image = background of the person
-        clean[i] = (l == 0 || (area[l] >= 0 && static_cast<double>(area[l]) <= hole_max)) ? 255 : 0;
+        cclean[i] = (l == 0 || (area[l] >= 0 && static_cast<double>(area[l]) <= hole_max)) ? 255 : 0;
     }
-    // 3. Box, region, border.
+    // The cleaned mask in frame coordinates.  Rows are copied first to last: the crop sits at the
+    // end of `clean`, so a copied row never lands on a crop row still to be read.
     int xmin = W, xmax = -1, ymin = H, ymax = -1;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x)
-            if (clean[static_cast<std::size_t>(y) * W + x]) {
-                xmin = std::min(xmin, x);
-                xmax = std::max(xmax, x);
-                ymin = std::min(ymin, y);
-                ymax = std::max(ymax, y);
+    for (int y = 0; y < ch; ++y) {
+        std::uint8_t* dst = clean + static_cast<std::size_t>(cy0 + y) * W + cx0;
+        const std::uint8_t* src = cclean + static_cast<std::size_t>(y) * cw;
+        // 3. Box (of the cleaned blob).
+        for (int x = 0; x < cw; ++x)
+            if (src[x]) {
+                xmin = std::min(xmin, cx0 + x);
+                xmax = std::max(xmax, cx0 + x);
+                ymin = std::min(ymin, cy0 + y);
+                ymax = std::max(ymax, cy0 + y);
             }
+        std::memmove(dst, src, static_cast<std::size_t>(cw));
+    }
+    for (int y = 0; y < H; ++y) { // zero outside the crop's rectangle
+        std::uint8_t* r = clean + static_cast<std::size_t>(y) * W;
+        if (y < cy0 || y >= cy0 + ch) {
+            std::fill(r, r + W, std::uint8_t{0});
+        } else {
+            std::fill(r, r + cx0, std::uint8_t{0});
+            std::fill(r + cx0 + cw, r + W, std::uint8_t{0});
+        }
+    }
     if (xmax < 0) return false;
     const int m = std::max(4, static_cast<int>(std::lround(margin * (ymax - ymin + 1))));
     const int x0 = std::max(0, xmin - m), y0 = std::max(0, ymin - m);
