@@ -17,7 +17,9 @@
 //   the current best path and prunes every pair state whose path disagrees
 //   with it at the newest committed real frame (the PAIR there, since a pair
 //   state's past is fixed by its back-pointers), so committed frames never change.
-// Complexity: O(n^3) d2 calls per frame (n = 60: 216k); commit O(n^2 x delay).
+// Complexity: O(n^3) d2 calls per frame at worst (n = 60: 216k), far fewer in practice: the
+//   predecessors are tried cheapest first and the scan stops where their cost alone loses;
+//   commit O(n^2 x delay).
 //   Memory: caller storage, storage_bytes(window, capacity): window x capacity^2
 //   back-pointers (1 byte each while MaxCandidates < 255, else 2) and
 //   2 x capacity^2 + capacity floats of pair costs, where capacity <= MaxCandidates
@@ -27,6 +29,7 @@
 // Errors: viterbi_status (shared with viterbi.hpp).
 #pragma once
 
+#include "silo/base/insertion_sort.hpp"
 #include "silo/track/viterbi.hpp"
 
 #include <algorithm>
@@ -132,15 +135,30 @@ public:
         } else {
             // D2 needs two unbroken steps; after a gap the first step's velocity is not one frame's.
             const bool use_d2 = !pair_gap_;
-            for (std::size_t a = 0; a < n_prev_; ++a)
+            // The predecessors h of each a, cheapest pair cost first: since d2 >= 0, the scan for
+            // pair (a, b) stops at the first h whose cost alone exceeds the best total found, so most
+            // of the n^3 d2 calls are never made (measured: see BENCHMARKS.md, issue 18's speed).
+            // The result is the same argmin as a scan in index order: the least total, ties to the
+            // lowest h.
+            backpointer order[MaxCandidates];
+            for (std::size_t a = 0; a < n_prev_; ++a) {
+                std::size_t m = 0;
+                for (std::size_t h = 0; h < n_prev2_; ++h)
+                    if (cost_[h * M + a] < inf) order[m++] = static_cast<backpointer>(h);
+                const float* col = cost_ + a;
+                insertion_sort(order, m, [&](backpointer x, backpointer y) {
+                    const float cx = col[std::size_t(x) * M], cy = col[std::size_t(y) * M];
+                    return cx < cy || (cx == cy && x < y);
+                });
                 for (std::size_t b = 0; b < n; ++b) {
                     float best = inf;
                     backpointer arg = none;
-                    for (std::size_t h = 0; h < n_prev2_; ++h) {
-                        const float c = cost_[h * M + a];
-                        if (!(c < best)) continue; // d2 >= 0: cannot win
+                    for (std::size_t k = 0; k < m; ++k) {
+                        const std::size_t h = order[k];
+                        const float c = col[h * M];
+                        if (c > best) break; // d2 >= 0: neither this h nor any after it can win
                         const float t = use_d2 ? c + static_cast<float>(d2(h, a, b)) : c;
-                        if (t < best) {
+                        if (t < best || (t == best && h < arg)) {
                             best = t;
                             arg = static_cast<backpointer>(h);
                         }
@@ -148,6 +166,7 @@ public:
                     next_[a * M + b] = best + unary[b] + static_cast<float>(d1(a, b, std::size_t{1}));
                     rec.from()[a * M + b] = arg;
                 }
+            }
             std::copy(next_, next_ + M * M, cost_);
             pair_gap_ = false;
         }
