@@ -3,6 +3,7 @@
 #include "retargeted_trial.hpp"
 
 #include "silo/body/body_model.hpp"
+#include "silo/body/body_proportions.hpp"
 #include "silo/body/body_shapes.hpp"
 #include "silo/body/mirror_pose.hpp"
 #include "silo/body/ortho_camera.hpp"
@@ -366,5 +367,67 @@ TEST_CASE("tracker: push_looked_up with lookups done elsewhere (as batch_lookup'
         REQUIRE(b->decode(pb) == n);
         CHECK(pa == pb);
         CHECK(pa[7] == silo::viterbi_skipped);
+    }
+}
+
+TEST_CASE("tracker: with a body, the best `placed` hits by the library view's zeta are laid on, ranked again from the "
+          "chamfer sums the first pass's candidates keep") {
+    const test_library& lib = library_09_06();
+    const std::vector<silo::pose_vector> poses = silo::test::retargeted_trial("data/eval/mocap/asf-amc/16/16_15.amc");
+    const int w = 320, h = 240;
+    std::vector<std::vector<std::uint8_t>> masks;
+    for (std::size_t i = 0; i < poses.size() && masks.size() < 12; i += 6) {
+        silo::pose_vector q = poses[i];
+        q[silo::index(silo::pose_parameter::torso_yaw)] = 1.2;
+        q[silo::index(silo::pose_parameter::image_tx)] = 160;
+        q[silo::index(silo::pose_parameter::image_ty)] = 120;
+        q[silo::index(silo::pose_parameter::image_scale)] = 140.0 / 1.75;
+        masks.push_back(render_pose(q, w, h));
+    }
+    const std::size_t n = masks.size();
+    using tracker_t = silo::tracker<128>;
+    silo::tracker_options o;
+    o.lookup.hits = o.lookup.min_hits = 30;
+    std::vector<std::byte> storage(tracker_t::storage_bytes(w, h, lib.view.views().size(), n, o));
+    auto first = std::make_unique<tracker_t>();
+    REQUIRE(first->init(lib.view, silo::standard_body_dimensions(), w, h, n, storage, o) == silo::tracker_status::ok);
+    std::vector<silo::tracker_frame_report> rep;
+    for (const auto& mk : masks) rep.push_back(first->push({mk.data(), w, h}));
+    const silo::body_dimensions body = silo::make_body_dimensions(silo::mocap_convention_proportions());
+    std::vector<std::byte> ows(silo::observe_workspace_bytes(w, h));
+    auto obs = std::make_unique<silo::observed_silhouette>();
+    for (const std::size_t placed : {std::size_t{10}, std::size_t{0}}) {
+        CAPTURE(placed);
+        std::vector<std::byte> storage2(storage.size());
+        auto second = std::make_unique<tracker_t>();
+        REQUIRE(second->init(lib.view, silo::standard_body_dimensions(), w, h, n, storage2, o) == silo::tracker_status::ok);
+        second->use_body(body, silo::body_shape::normal, {}, 0, placed);
+        for (std::size_t f = 0; f < n; ++f) {
+            REQUIRE(rep[f].status == silo::tracker_status::ok);
+            std::vector<silo::lookup_hit> hits;
+            std::vector<std::pair<float, std::uint32_t>> by_zeta; // the first pass's library zeta of each hit
+            for (std::uint32_t c = 0; c < rep[f].candidates; ++c) {
+                const silo::track_candidate& tc = first->candidate(f, std::int32_t(c));
+                if (tc.jump) continue;
+                silo::lookup_hit hit;
+                hit.view = tc.view;
+                hit.chamfer = tc.chamfer;
+                hits.push_back(hit);
+                by_zeta.push_back({tc.zeta, tc.view});
+            }
+            REQUIRE(hits.size() == 30);
+            const auto ds = silo::observe_silhouette({masks[f].data(), w, h}, ows, *obs);
+            const auto r = second->push_looked_up(ds, *obs, hits, std::uint32_t(lib.view.views().size()));
+            const std::size_t want = placed ? placed : hits.size();
+            CHECK(r.hits == want);
+            std::stable_sort(by_zeta.begin(), by_zeta.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+            std::vector<std::uint32_t> expected, got;
+            for (std::size_t i = 0; i < want; ++i) expected.push_back(by_zeta[i].second);
+            for (std::uint32_t c = 0; c < r.candidates; ++c)
+                if (!second->candidate(f, std::int32_t(c)).jump) got.push_back(second->candidate(f, std::int32_t(c)).view);
+            std::sort(expected.begin(), expected.end());
+            std::sort(got.begin(), got.end());
+            CHECK(got == expected);
+        }
     }
 }

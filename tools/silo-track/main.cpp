@@ -109,6 +109,8 @@ void print_help() {
         "                      the hips, its neck joint below the shoulders); model: where the standard figure\n"
         "                      has them (the convention of silo-render's truth.json)\n"
         "  --body-hits N       hits the second pass chains (default 20; 0: no second pass)\n"
+        "  --body-placed N     hits laid on with the body, the best by the library's zeta, before --body-hits\n"
+        "                      of them are kept (default 30; 0: all)\n"
         "  --calibration-frames N  frames the body is fitted on (default 12, at most 16)\n"
         "  --calibration-seconds S online: calibrate on the frames of the first S seconds (default 2)\n"
         "  --fit-iterations N  damped least-squares iterations of each frame's fit (default 4)\n"
@@ -309,6 +311,7 @@ int main(int argc, char** argv) {
     silo::cli::fit_track_options fopt;
     bool calibrate = true, fit_frames = true, model_landmarks = false;
     std::size_t body_hits = 20; // pass 2: the best hits by the body's zeta (0: no second pass)
+    std::size_t body_placed = silo::tracker<128>::default_placed_hits; // of the hits, those laid on with the body (0: all)
     double calibration_seconds = 2.0; // online: the body is calibrated on the frames of the first seconds
     bool hits_given = false;
     bool order_given = false;         // --first-order / --second-order; else batch: first (the second pass is second), online: second
@@ -414,6 +417,9 @@ int main(int argc, char** argv) {
         } else if (a == "--body-hits") {
             if (!num(x, 0, 64) || x != std::floor(x)) return silo::cli::usage_error(tool, "--body-hits needs 0..64");
             body_hits = std::size_t(x);
+        } else if (a == "--body-placed") {
+            if (!num(x, 0, 128) || x != std::floor(x)) return silo::cli::usage_error(tool, "--body-placed needs 0..128");
+            body_placed = std::size_t(x);
         } else if (a == "--calibration-seconds") {
             if (!num(calibration_seconds, 0, 3600)) return silo::cli::usage_error(tool, "--calibration-seconds needs seconds >= 0");
         } else if (a == "--calibration-frames") {
@@ -686,7 +692,7 @@ int main(int argc, char** argv) {
             online_fit_rep.calibration_frames = r.calibration_frames;
         }
         ob.dims = silo::make_body_dimensions(ob.body);
-        ft->use_body(ob.dims, calibrate ? body_hits : 0);
+        ft->use_body(ob.dims, calibrate ? body_hits : 0, body_placed);
         if (fit_frames) {
             ob.fit = true;
             ob.masks = &kept_masks;
@@ -953,7 +959,7 @@ int main(int argc, char** argv) {
             std::unique_ptr<std::byte[]> storage2(new std::byte[bytes2]);
             if (trk2->init(lib, dims, width, height, window, {storage2.get(), bytes2}, topt2) != silo::tracker_status::ok)
                 return silo::cli::fail(tool, "internal error: cannot start the second pass");
-            trk2->use_body(body_dims, silo::body_shape::normal, {}, body_hits);
+            trk2->use_body(body_dims, silo::body_shape::normal, {}, body_hits, body_placed);
             // The hits are the first pass's (the lookup does not depend on the body): only the
             // observation is made again, and every hit is laid onto it with the body.
             std::vector<std::byte> ows(silo::observe_workspace_bytes(width, height));
@@ -967,6 +973,7 @@ int main(int argc, char** argv) {
                     if (tc.jump) continue;
                     silo::lookup_hit h;
                     h.view = tc.view;
+                    h.chamfer = tc.chamfer; // the second pass ranks them again by the library view's zeta
                     hits.push_back(h);
                 }
                 const silo::describe_status ds = nc ? silo::observe_silhouette(mask_of(f), ows, *obs) : silo::describe_status::empty;

@@ -339,11 +339,13 @@ public:
             prev = static_cast<long>(f);
         }
     }
-    /// Lay the candidates of the frames pushed from now on with this body (tracker::use_body), and
-    /// give the 20 points on it.
-    void use_body(const body_dimensions& body, std::size_t hits = 0) noexcept {
+    /// Lay the candidates of the frames pushed from now on with this body (tracker::use_body: the
+    /// best `placed` hits by the library's zeta laid on, the best `hits` of those by the body's
+    /// zeta chained), and give the 20 points on it.
+    void use_body(const body_dimensions& body, std::size_t hits = 0,
+                  std::size_t placed = tracker<MaxCandidates>::default_placed_hits) noexcept {
         dims_ = body;
-        trk_.use_body(body, body_shape::normal, {}, hits);
+        trk_.use_body(body, body_shape::normal, {}, hits, placed);
     }
 
     /// The next final pose, in frame order.  @return false when none is final yet (or all are out)

@@ -43,7 +43,8 @@ namespace silo {
 struct track_candidate {
     std::uint32_t view = 0;  ///< library view index
     std::uint8_t jump = 0;   ///< 1: the kinetic jump of the view's pose (same silhouette)
-    std::uint8_t pad[3] = {};
+    std::uint8_t pad = 0;
+    std::uint16_t chamfer = 0; ///< the lookup's one-way chamfer sum (lookup_hit::chamfer): a later pass can rank the hit again
     float scale = 0;         ///< pixels per model metre
     float tx = 0, ty = 0;    ///< image position of the pelvis, pixels
     float zeta = 0;          ///< silhouette mismatch, pixels (Eq. 3)

@@ -20,6 +20,7 @@
 // Errors: tracker_status per call.
 #pragma once
 
+#include "silo/base/insertion_sort.hpp"
 #include "silo/body/body_dimensions.hpp"
 #include "silo/library/lookup.hpp"
 #include "silo/library/pose_library.hpp"
@@ -80,6 +81,8 @@ public:
     using chain = viterbi<MaxCandidates>;
     using frame_record = typename chain::frame_record;
     using chain2 = second_order_viterbi<MaxCandidates>;
+    /// use_body()'s hits laid on by default (chain_frame says why).
+    static constexpr std::size_t default_placed_hits = 30;
 
     /// Candidates a frame can have with options `o`: its hits, doubled by the kinetic jumps (at most
     /// MaxCandidates).  Every per-candidate buffer is sized by this, not by MaxCandidates.
@@ -248,8 +251,24 @@ private:
         // silhouette (use_body); then, with a body, only the best body_hits of them go on.
         track_candidate base[MaxCandidates];
         nh = std::min(nh, MaxCandidates);
+        // With a body, only the best placed_hits of the hits by the library view's own zeta are laid
+        // on (in the lookup's order).  WHY: the body's placement is most of the body pass's time, and
+        // a pose that only the body's silhouette makes look right is often wrong; measured on the
+        // foreign clips (docs/tracking-foreign.md) 30 of 50 placed lowered the error and the leg
+        // label changes and took 40% of the placements away.
+        std::uint16_t order[MaxCandidates];
+        for (std::size_t i = 0; i < nh; ++i) order[i] = static_cast<std::uint16_t>(i);
+        if (own_body_ && placed_hits_ > 0 && nh > placed_hits_) {
+            float lz[MaxCandidates];
+            for (std::size_t i = 0; i < nh; ++i) lz[i] = silhouette_mismatch_px(obs, lib_.views()[hits[i].view], hits[i].chamfer);
+            insertion_sort(order, nh, [&](std::uint16_t a, std::uint16_t b) { return lz[a] < lz[b] || (lz[a] == lz[b] && a < b); });
+            nh = placed_hits_;
+            insertion_sort(order, nh, [](std::uint16_t a, std::uint16_t b) { return a < b; });
+        }
         for (std::size_t i = 0; i < nh; ++i) {
-            base[i] = place_view(lib_, hits[i].view, obs.frame);
+            const lookup_hit& hit = hits[order[i]];
+            base[i] = place_view(lib_, hit.view, obs.frame);
+            base[i].chamfer = hit.chamfer;
             if (own_body_) {
                 pose_vector q = candidate_pose(lib_, base[i]);
                 base[i].zeta = place_by_silhouette(dims_, q, obs, width_, height_, shape_, placement_).zeta;
@@ -257,7 +276,7 @@ private:
                 base[i].ty = static_cast<float>(q[index(pose_parameter::image_ty)]);
                 base[i].scale = static_cast<float>(q[index(pose_parameter::image_scale)]);
             } else {
-                base[i].zeta = silhouette_mismatch_px(obs, lib_.views()[hits[i].view], hits[i].chamfer);
+                base[i].zeta = silhouette_mismatch_px(obs, lib_.views()[hit.view], hit.chamfer);
             }
         }
         if (own_body_ && body_hits_ > 0 && nh > body_hits_) {
@@ -343,11 +362,14 @@ public:
     /// library view's box and stored border, and measure motion on `body`.  WHY: the library is
     /// rendered with the standard figure; a performer calibrated to another body is judged by the
     /// silhouette that body makes.  Costs one outline and a few distance passes per hit (~15 us).
-    /// @param[in] hits  keep only this many hits (the best by the body's zeta) for the chain; 0: all
+    /// @param[in] hits    keep only this many hits (the best by the body's zeta) for the chain; 0: all
+    /// @param[in] placed  lay on only this many hits (the best by the library view's zeta, from the
+    ///                    hits' chamfer sums); 0: all.  The default is the measured best (chain_frame).
     void use_body(const body_dimensions& body, body_shape shape = body_shape::normal, const placement_options& p = {},
-                  std::size_t hits = 0) noexcept {
+                  std::size_t hits = 0, std::size_t placed = default_placed_hits) noexcept {
         dims_ = body;
         body_hits_ = hits;
+        placed_hits_ = std::min(placed, MaxCandidates);
         shape_ = shape;
         placement_ = p;
         own_body_ = true;
@@ -365,7 +387,7 @@ private:
     bool own_body_ = false;
     body_shape shape_ = body_shape::normal;
     placement_options placement_{};
-    std::size_t body_hits_ = 0;
+    std::size_t body_hits_ = 0, placed_hits_ = 0;
     tracker_options opt_{};
     motion_weights weights_{};
     int width_ = 0, height_ = 0;
