@@ -210,3 +210,33 @@ TEST_CASE("body: the image mapping puts the pelvis at (tx, ty) with y down") {
     CHECK(head.y() < pelvis.y());                                  // up in the model is up in the image
     CHECK(silo::to_image(pt(f, poi::l_hand), q).x() > pelvis.x()); // front view: the performer's left on the right
 }
+
+TEST_CASE("body: forward_kinematics_update of one part's parameters gives forward_kinematics' numbers, to the bit") {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-0.6, 0.6);
+    const silo::body_dimensions d = silo::standard_body_dimensions();
+    for (int trial = 0; trial < 20; ++trial) {
+        silo::pose_vector q = silo::pose_vector::Zero();
+        for (int j = 0; j < int(silo::pose_parameter_count); ++j) q[j] = u(rng);
+        silo::body_pose_frames base;
+        silo::forward_kinematics(d, q, base);
+        for (std::size_t j = 0; j < silo::pose_parameter_count; ++j) {
+            const silo::pose_parameter_info& info = silo::pose_parameter_table[j];
+            if (info.kind == silo::joint_kind::image) continue;
+            std::uint32_t moved = 1u << silo::index(info.part); // the part and everything hanging from it
+            for (std::size_t i = 0; i < silo::body_part_count; ++i)
+                if (silo::body_part_parent[i] >= 0 && ((moved >> silo::body_part_parent[i]) & 1u)) moved |= 1u << i;
+            silo::pose_vector q2 = q;
+            q2[int(j)] += 0.01 + 0.1 * u(rng);
+            silo::body_pose_frames full, upd = base;
+            silo::forward_kinematics(d, q2, full);
+            silo::forward_kinematics_update(d, q2, moved, upd);
+            CAPTURE(j);
+            bool same = true;
+            for (std::size_t i = 0; i < silo::body_part_count; ++i)
+                same = same && full.rotation[i] == upd.rotation[i] && full.proximal[i] == upd.proximal[i] && full.distal[i] == upd.distal[i];
+            for (std::size_t k = 0; k < silo::point_count; ++k) same = same && full.points[k] == upd.points[k];
+            CHECK(same);
+        }
+    }
+}

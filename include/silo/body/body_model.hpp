@@ -30,6 +30,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 
 namespace silo {
 
@@ -89,35 +90,35 @@ inline Eigen::Vector3d part_axis(body_part p, const body_dimensions& d) noexcept
     return rest_direction(p);
 }
 
-/// Forward kinematics.
-/// @param[in]  d     body dimensions (model units)
-/// @param[in]  q     pose; entries 35..37 (image mapping) are ignored
-/// @param[out] out   part frames, endpoints and the 20 points, pelvis at the origin
-inline void forward_kinematics(const body_dimensions& d, const pose_vector& q, body_pose_frames& out) noexcept {
-    for (std::size_t i = 0; i < body_part_count; ++i) {
-        const auto p = static_cast<body_part>(i);
-        const Eigen::Matrix3d local = local_rotation(p, q, d);
-        const int parent = body_part_parent[i];
-        Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-        if (parent < 0) {
-            out.rotation[i] = local;
-        } else {
-            const auto par = static_cast<std::size_t>(parent);
-            out.rotation[i] = out.rotation[par] * local;
-            const Eigen::Matrix3d& rt = out.rotation[index(body_part::torso)];
-            switch (p) {
-            case body_part::neck: origin = rt * d.neck; break;
-            case body_part::l_upper_arm: origin = rt * d.shoulder[0]; break;
-            case body_part::r_upper_arm: origin = rt * d.shoulder[1]; break;
-            case body_part::l_upper_leg: origin = rt * d.hip[0]; break;
-            case body_part::r_upper_leg: origin = rt * d.hip[1]; break;
-            default: origin = out.distal[par]; break;
-            }
+namespace detail {
+/// Part i's frame and ends, its parent's already in `out`.
+inline void forward_kinematics_part(const body_dimensions& d, const pose_vector& q, body_pose_frames& out, std::size_t i) noexcept {
+    const auto p = static_cast<body_part>(i);
+    const Eigen::Matrix3d local = local_rotation(p, q, d);
+    const int parent = body_part_parent[i];
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    if (parent < 0) {
+        out.rotation[i] = local;
+    } else {
+        const auto par = static_cast<std::size_t>(parent);
+        out.rotation[i] = out.rotation[par] * local;
+        const Eigen::Matrix3d& rt = out.rotation[index(body_part::torso)];
+        switch (p) {
+        case body_part::neck: origin = rt * d.neck; break;
+        case body_part::l_upper_arm: origin = rt * d.shoulder[0]; break;
+        case body_part::r_upper_arm: origin = rt * d.shoulder[1]; break;
+        case body_part::l_upper_leg: origin = rt * d.hip[0]; break;
+        case body_part::r_upper_leg: origin = rt * d.hip[1]; break;
+        default: origin = out.distal[par]; break;
         }
-        out.proximal[i] = origin;
-        out.distal[i] = parent < 0 ? Eigen::Vector3d(out.rotation[i] * d.neck)
-                                   : Eigen::Vector3d(origin + out.rotation[i] * part_axis(p, d) * part_length(d, p));
     }
+    out.proximal[i] = origin;
+    out.distal[i] = parent < 0 ? Eigen::Vector3d(out.rotation[i] * d.neck)
+                               : Eigen::Vector3d(origin + out.rotation[i] * part_axis(p, d) * part_length(d, p));
+}
+
+/// The 20 points from the part frames in `out`.
+inline void forward_kinematics_points(const body_dimensions& d, body_pose_frames& out) noexcept {
     using pi = point_of_interest;
     auto set = [&out](pi poi, const Eigen::Vector3d& v) { out.points[index(poi)] = v; };
     auto prox = [&out](body_part p) -> const Eigen::Vector3d& { return out.proximal[index(p)]; };
@@ -143,6 +144,27 @@ inline void forward_kinematics(const body_dimensions& d, const pose_vector& q, b
     set(pi::r_ankle, dist(body_part::r_lower_leg));
     set(pi::l_toe, dist(body_part::l_foot));
     set(pi::r_toe, dist(body_part::r_foot));
+}
+} // namespace detail
+
+/// Forward kinematics.
+/// @param[in]  d     body dimensions (model units)
+/// @param[in]  q     pose; entries 35..37 (image mapping) are ignored
+/// @param[out] out   part frames, endpoints and the 20 points, pelvis at the origin
+inline void forward_kinematics(const body_dimensions& d, const pose_vector& q, body_pose_frames& out) noexcept {
+    for (std::size_t i = 0; i < body_part_count; ++i) detail::forward_kinematics_part(d, q, out, i);
+    detail::forward_kinematics_points(d, out);
+}
+
+/// Update `out`, the frames of a pose that differs from q only in parameters that move the parts
+/// in `parts` (bit i: part i; a part's children with it): those parts' frames computed again, every
+/// other part's kept, the points redone.  The same numbers as forward_kinematics(d, q, out), at a
+/// fraction of the cost for a limb.  WHY: the fit's Jacobian moves one parameter at a time.
+inline void forward_kinematics_update(const body_dimensions& d, const pose_vector& q, std::uint32_t parts,
+                                      body_pose_frames& out) noexcept {
+    for (std::size_t i = 0; i < body_part_count; ++i)
+        if ((parts >> i) & 1u) detail::forward_kinematics_part(d, q, out, i);
+    detail::forward_kinematics_points(d, out);
 }
 
 /// Image position of a model point under the pose's image mapping, front view

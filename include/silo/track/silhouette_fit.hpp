@@ -211,7 +211,7 @@ private:
                           outline_linearization& lin, bool relinearize, const float* prior_depth, float* out,
                           float* weight) noexcept {
         ++evaluations_;
-        body_pose_frames fk;
+        body_pose_frames& fk = fk_;
         forward_kinematics(d, q, fk);
         std::array<part_shape, body_part_count> shapes;
         body_part_shapes(d, fk, shapes, opt_.shape);
@@ -245,6 +245,7 @@ private:
     /// Jacobian column that moves only some parts reuses.
     void cache_base(const refinement_observation& obs) noexcept {
         base_outline_ = outline_;
+        base_fk_ = fk_;
         const std::size_t stride = detail::observed_stride(obs, opt_.energy);
         n_obs_ = 0;
         for (std::size_t i = 0; i < obs.border_count && n_obs_ < MaxObserved; i += stride, ++n_obs_) {
@@ -263,8 +264,9 @@ private:
                          const outline_linearization& lin, const float* prior_depth, std::uint32_t moved, std::size_t n,
                          float* out) noexcept {
         ++evaluations_;
-        body_pose_frames fk;
-        forward_kinematics(d, q, fk);
+        body_pose_frames& fk = moved_fk_;
+        fk = base_fk_;
+        forward_kinematics_update(d, q, moved, fk); // the base's frames but for the moved parts: the same numbers
         std::array<part_shape, body_part_count> shapes;
         body_part_shapes(d, fk, shapes, opt_.shape);
         const image_projection proj = image_projection::of_pose(q);
@@ -511,6 +513,9 @@ private:
     silhouette_fit_options opt_{};
     std::size_t evaluations_ = 0;
     body_outline outline_{};
+    body_pose_frames fk_{};       ///< residuals()' last forward kinematics
+    body_pose_frames base_fk_{};  ///< the linearisation point's (cache_base)
+    body_pose_frames moved_fk_{}; ///< residuals_moved()' work
     body_outline base_outline_{};
     std::array<part_outline, body_part_count> moved_outline_{};
     std::size_t n_obs_ = 0;
