@@ -81,8 +81,8 @@ public:
     using chain = viterbi<MaxCandidates>;
     using frame_record = typename chain::frame_record;
     using chain2 = second_order_viterbi<MaxCandidates>;
-    /// use_body()'s hits laid on by default (chain_frame says why).
-    static constexpr std::size_t default_placed_hits = 30;
+    /// use_body()'s hits laid on by default: all of them (chain_frame says why).
+    static constexpr std::size_t default_placed_hits = 0;
 
     /// Candidates a frame can have with options `o`: its hits, doubled by the kinetic jumps (at most
     /// MaxCandidates).  Every per-candidate buffer is sized by this, not by MaxCandidates.
@@ -251,11 +251,11 @@ private:
         // silhouette (use_body); then, with a body, only the best body_hits of them go on.
         track_candidate base[MaxCandidates];
         nh = std::min(nh, MaxCandidates);
-        // With a body, only the best placed_hits of the hits by the library view's own zeta are laid
-        // on (in the lookup's order).  WHY: the body's placement is most of the body pass's time, and
-        // a pose that only the body's silhouette makes look right is often wrong; measured on the
-        // foreign clips (docs/tracking-foreign.md) 30 of 50 placed lowered the error and the leg
-        // label changes and took 40% of the placements away.
+        // With a body and placed_hits > 0, only the best placed_hits of the hits by the library view's
+        // own zeta are laid on (in the lookup's order): the placement is the second pass's largest
+        // cost.  Not the default: 30 of 50 lowered the error on the nine shared foreign clips (6.07 ->
+        // 5.77 px) but raised it on the generator's dance (16.7 -> 17.3 px, worst body 19.4 -> 24.0)
+        // and lowered CASIA-B's fitted IoU (BENCHMARKS.md, issue 18's speed): mixed, so all are placed.
         std::uint16_t order[MaxCandidates];
         for (std::size_t i = 0; i < nh; ++i) order[i] = static_cast<std::uint16_t>(i);
         if (own_body_ && placed_hits_ > 0 && nh > placed_hits_) {
