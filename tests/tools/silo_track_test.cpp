@@ -8,6 +8,7 @@
 #include "silo/io/image_io.hpp"
 #include "silo/io/mocap_file.hpp"
 #include "silo/io/motion.hpp"
+#include "silo/io/overlay.hpp"
 #include "silo/io/points_json.hpp"
 #include "silo/io/track_export.hpp"
 #include "silo/body/points_of_interest.hpp"
@@ -371,4 +372,83 @@ TEST_CASE("silo-stream: y4m on stdin through silo::frame_tracker prints the pose
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     CHECK(r.output.find("bytes for") != std::string::npos);
     CHECK(silo::test::run_command(tool("silo-stream") + " --help").output.find("Examples:") != std::string::npos);
+}
+
+TEST_CASE("silo-track: IoU over the tracked frames, apart clear of and at the image's edge; nothing drawn where nothing was tracked") {
+    const fs::path dir = silo::test::fresh_temp_dir("silo-track-iou");
+    const fs::path src = silo::test::source_dir();
+    const fs::path lib = dir / "walk.silo", masks = dir / "masks", out = dir / "track";
+    auto r = silo::test::run_command(tool("silo-pack") + q(src / "data/mocap/asf-amc/02/02_01.amc") + " --azimuths 12 --quiet -o " + q(lib));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    // The walk; its first three frames moved left until the image's edge cuts the figure by 6 px
+    // (a person entering), three frames made empty (nobody there).
+    r = silo::test::run_command(tool("silo-render") + q(src / "data/eval/mocap/asf-amc/16/16_15.amc") +
+                                " --frames 16 --azimuth 90 --size 320x240 --quiet -o " + q(masks));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    std::string err;
+    auto mask_name = [&](int f) {
+        char name[32];
+        std::snprintf(name, sizeof name, "mask_%05d.png", f);
+        return (masks / name).string();
+    };
+    silo::io::image_read_options one_channel;
+    one_channel.channels = 1;
+    for (int f : {0, 1, 2}) {
+        silo::io::image8 m;
+        REQUIRE(silo::io::read_image(mask_name(f), m, one_channel));
+        int xmin = m.width;
+        for (int y = 0; y < m.height; ++y)
+            for (int x = 0; x < m.width; ++x)
+                if (m.pixels[std::size_t(y) * m.width + x]) xmin = std::min(xmin, x);
+        REQUIRE(xmin < m.width);
+        const int shift = xmin + 6;
+        for (int y = 0; y < m.height; ++y)
+            for (int x = 0; x < m.width; ++x)
+                m.pixels[std::size_t(y) * m.width + x] = x + shift < m.width ? m.pixels[std::size_t(y) * m.width + x + shift] : 0;
+        REQUIRE_MESSAGE(silo::io::write_png_file(mask_name(f), m, err), err);
+    }
+    silo::io::image8 blank;
+    blank.width = 320;
+    blank.height = 240;
+    blank.channels = 1;
+    blank.pixels.assign(320 * 240, 0);
+    for (int f : {5, 6, 7}) REQUIRE_MESSAGE(silo::io::write_png_file(mask_name(f), blank, err), err);
+    r = silo::test::run_command(tool("silo-track") + q(masks) + " -l " + q(lib) + " -o " + q(out) + " --quiet --summary");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const nlohmann::json rep = nlohmann::json::parse(silo::test::read_text(out / "report.json"));
+    const auto& pf = rep["per_frame"];
+    REQUIRE(pf.size() == 16);
+    double sum = 0, clear = 0, edge = 0;
+    std::size_t tracked = 0, nclear = 0, nedge = 0;
+    for (const auto& p : pf) {
+        if (p["status"] != "ok") {
+            CHECK(p["iou"].get<double>() == 0.0); // nothing fitted, nothing scored
+            continue;
+        }
+        ++tracked;
+        sum += p["iou"].get<double>();
+        (p["at_border"].get<bool>() ? edge : clear) += p["iou"].get<double>();
+        ++(p["at_border"].get<bool>() ? nedge : nclear);
+    }
+    CHECK(tracked == 13);
+    CHECK(nedge > 0);
+    CHECK(nclear > 0);
+    const auto& iou = rep["iou"];
+    CHECK(iou["tracked"]["frames"] == tracked);
+    CHECK(iou["clear_of_edge"]["frames"] == nclear);
+    CHECK(iou["at_edge"]["frames"] == nedge);
+    CHECK(iou["all_frames"]["frames"] == 16);
+    CHECK(iou["tracked"]["mean"].get<double>() == doctest::Approx(sum / double(tracked)).epsilon(1e-5));
+    CHECK(iou["clear_of_edge"]["mean"].get<double>() == doctest::Approx(clear / double(nclear)).epsilon(1e-5));
+    CHECK(iou["at_edge"]["mean"].get<double>() == doctest::Approx(edge / double(nedge)).epsilon(1e-5));
+    CHECK(iou["all_frames"]["mean"].get<double>() == doctest::Approx(sum / 16.0).epsilon(1e-5));
+    CHECK(rep["mean_iou"].get<double>() == iou["tracked"]["mean"].get<double>());
+    CHECK_MESSAGE(r.output.find("over 13 tracked frames") != std::string::npos, r.output);
+    // An untracked frame's overlay is the mask alone: grey, no figure, no skeleton.
+    silo::io::image8 ov;
+    REQUIRE(silo::io::read_image((out / "overlays" / "overlay_00006.png").string(), ov));
+    bool grey = true;
+    for (std::size_t i = 0; i + 2 < ov.pixels.size(); i += 3) grey = grey && ov.pixels[i] == ov.pixels[i + 1] && ov.pixels[i] == ov.pixels[i + 2];
+    CHECK(grey);
+    fs::remove_all(dir);
 }

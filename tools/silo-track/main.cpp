@@ -1073,14 +1073,19 @@ int main(int argc, char** argv) {
     silo::cli::progress bar2("overlays", n, quiet || !overlays);
     for (std::size_t f = 0; f < n; ++f) {
         decode_runs(kept_masks[f], mask);
-        silo::io::pose_silhouette_mask(body_dims, final_poses[f], width, height, fitted);
+        // A frame the chain skipped (no usable silhouette) holds an interpolated pose for the
+        // animation; nothing was fitted there, so it is neither drawn nor scored (IoU 0, not counted
+        // in the tracked frames' mean).
+        const bool frame_tracked = log[f].report.status == silo::tracker_status::ok;
+        if (frame_tracked) silo::io::pose_silhouette_mask(body_dims, final_poses[f], width, height, fitted);
+        else fitted.assign(std::size_t(width) * std::size_t(height), 0);
         std::size_t inter = 0, uni = 0;
         for (std::size_t i = 0; i < fitted.size(); ++i) {
             const bool a = mask[i] != 0, b = fitted[i] != 0;
             inter += a && b;
             uni += a || b;
         }
-        iou[f] = uni ? double(inter) / double(uni) : 0.0;
+        iou[f] = frame_tracked && uni ? double(inter) / double(uni) : 0.0;
         for (int y = 0; y < height && !at_border[f]; ++y)
             at_border[f] = mask[std::size_t(y) * width] || mask[std::size_t(y) * width + width - 1];
         for (int x = 0; x < width && !at_border[f]; ++x)
@@ -1107,7 +1112,9 @@ int main(int argc, char** argv) {
             img.pixels = fr.rgb;
         }
         silo::io::image8 ov;
-        if (!silo::io::render_pose_overlay(img, body_dims, final_poses[f], ov, err)) return silo::cli::fail(tool, err);
+        silo::io::overlay_style style;
+        style.silhouette = style.skeleton = frame_tracked;
+        if (!silo::io::render_pose_overlay(img, body_dims, final_poses[f], ov, err, style)) return silo::cli::fail(tool, err);
         char name[64];
         std::snprintf(name, sizeof name, "overlay_%05zu.png", f);
         if (!silo::io::write_png_file((out / "overlays" / name).string(), ov, err)) return silo::cli::fail(tool, err);
@@ -1332,10 +1339,15 @@ int main(int argc, char** argv) {
     silo::cli::append_double(rep, sum_motion, 8);
     rep += ", \"total\": ";
     silo::cli::append_double(rep, sum_zeta + topt.lambda * sum_motion, 8);
-    double mean_iou = 0;
-    for (double v : iou) mean_iou += v / double(n);
+    // Fitted-vs-observed IoU over the tracked frames (an untracked frame has nothing to compare), and
+    // apart over those whose silhouette is clear of the image's edge and those it touches (entering,
+    // leaving: a partial silhouette); "all_frames" counts untracked frames as 0, as mean_iou once did.
+    silo::cli::iou_summary iou_sum;
+    for (std::size_t f = 0; f < n; ++f) iou_sum.add(iou[f], log[f].report.status == silo::tracker_status::ok, at_border[f]);
+    const double mean_iou = iou_sum.tracked.mean();
     rep += "}, \"mean_iou\": ";
     silo::cli::append_double(rep, mean_iou, 6);
+    rep += ", \"iou\": " + iou_sum.json();
     double examined = 0;
     for (const auto& l : log) examined += double(l.report.examined);
     rep += ", \"mean_examined_fraction\": ";
@@ -1384,13 +1396,13 @@ int main(int argc, char** argv) {
         return silo::cli::fail(tool, err);
     if (!quiet)
         std::fprintf(stderr,
-                     "%s: %zu frames (%zu skipped) at %.1f frames/s (tracking only), %.2f s in all, mean IoU %.3f, tracker storage %zu bytes\n"
+                     "%s: %zu frames (%zu skipped) at %.1f frames/s (tracking only), %.2f s in all, mean IoU %.3f over the tracked frames, tracker storage %zu bytes\n"
                      "%s: wrote %s/ poses.csv points20.json report.json track.glb track.bvh trajectory.csv energy.svg%s\n"
                      "%s: view track.glb in any glTF viewer (e.g. Blender: File > Import > glTF 2.0)\n",
                      tool, n, skipped, core > 0 ? double(n) / core : 0.0, seconds_since(t_start), mean_iou, bytes, tool,
                      out_dir.c_str(), overlays ? " overlays.png overlays/" : "", tool);
     if (summary)
         std::fputs(silo::cli::world_summary_table(std::filesystem::path(input_name).filename().string(), n, n - skipped,
-                                                  mean_iou, world).c_str(), stdout);
+                                                  iou_sum, world).c_str(), stdout);
     return 0;
 }

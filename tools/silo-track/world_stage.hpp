@@ -212,8 +212,40 @@ inline std::string world_report_json(const world_stage_result& r, const world_st
     return s;
 }
 
+/// Fitted-vs-observed IoU, summed apart over the tracked frames, those of them clear of the image's
+/// edge and those at it, and every frame (untracked ones as 0).
+struct iou_summary {
+    struct part {
+        double sum = 0;
+        std::size_t frames = 0;
+        double mean() const { return frames ? sum / double(frames) : 0.0; }
+    };
+    part tracked, clear_of_edge, at_edge, all_frames;
+    void add(double iou, bool is_tracked, bool at_border) {
+        all_frames.sum += is_tracked ? iou : 0.0;
+        ++all_frames.frames;
+        if (!is_tracked) return;
+        tracked.sum += iou;
+        ++tracked.frames;
+        part& p = at_border ? at_edge : clear_of_edge;
+        p.sum += iou;
+        ++p.frames;
+    }
+    std::string json() const {
+        std::string s = "{";
+        const std::pair<const char*, const part*> parts[] = {
+            {"tracked", &tracked}, {"clear_of_edge", &clear_of_edge}, {"at_edge", &at_edge}, {"all_frames", &all_frames}};
+        for (const auto& [k, p] : parts) {
+            s += std::string(s.size() > 1 ? ", \"" : "\"") + k + "\": {\"mean\": ";
+            append_double(s, p->mean(), 6);
+            s += ", \"frames\": " + std::to_string(p->frames) + "}";
+        }
+        return s + "}";
+    }
+};
+
 /// The --summary table (stdout).
-inline std::string world_summary_table(const std::string& name, std::size_t frames, std::size_t tracked, double mean_iou,
+inline std::string world_summary_table(const std::string& name, std::size_t frames, std::size_t tracked, const iou_summary& iou,
                                        const world_stage_result& r) {
     char buf[1024];
     std::string s;
@@ -228,7 +260,12 @@ inline std::string world_summary_table(const std::string& name, std::size_t fram
     s += name + "\n";
     line("frames tracked", std::to_string(tracked) + " of " + std::to_string(frames) + " (animated " +
                                std::to_string(r.clip.first) + "-" + std::to_string(r.clip.last) + ")");
-    line("mean IoU", fmt("%.3f", mean_iou));
+    // Over the tracked frames, and apart where the silhouette is cut by the image's edge (WHY: a mean
+    // over every frame counted the empty ones as 0 and read as a bad fit).
+    line("mean IoU", fmt("%.3f", iou.tracked.mean()) + " over " + std::to_string(iou.tracked.frames) + " tracked frames (" +
+                         fmt("%.3f", iou.clear_of_edge.mean()) + " over " + std::to_string(iou.clear_of_edge.frames) +
+                         " clear of the image's edge, " + fmt("%.3f", iou.at_edge.mean()) + " over " +
+                         std::to_string(iou.at_edge.frames) + " at it)");
     line("scale", fmt("%.1f px/m", r.clip.pixels_per_metre) + fmt(", stature %.2f m", r.body.stature) +
                       fmt(", elevation %.1f deg", r.clip.elevation * 180.0 / std::numbers::pi) + " (" +
                       silo::to_string(r.clip.elevation_from) + ")");
