@@ -3,6 +3,10 @@
 
     python3 bench/mediapipe_peer.py [--build DIR | --tools DIR] [--library LIB] [--data DIR]
                                     [--clips 001-nm-01,...] [--work DIR] [--write docs/mediapipe-peer.md]
+                                    [--silo-args "OPTIONS"] [--reuse-landmarks]
+
+(--work DIR --reuse-landmarks: MediaPipe's landmarks of an earlier run in DIR are taken again, so
+a silo-track setting given by --silo-args compares against the same peer in a few minutes.)
 
 For each CASIA-B clip of the shared data (001-nm-01, 001-bg-01, 001-cl-01,
 002-nm-01, view 090) it runs
@@ -547,6 +551,10 @@ def main():
     ap.add_argument("--clips", default=None, help="comma-separated subset of the clips (default: all four)")
     ap.add_argument("--work", default=None, help="folder for frames, tracks and landmarks (default: a temporary one, removed)")
     ap.add_argument("--write", default=None, help="write the Markdown report here")
+    ap.add_argument("--silo-args", default="", help="more silo-track options, e.g. \"--body-placed 30\" (one string)")
+    ap.add_argument("--reuse-landmarks", action="store_true",
+                    help="with --work: take MediaPipe's landmarks of an earlier run there (same frames) instead of "
+                         "running it again, so silo-track settings compare against the same peer in minutes")
     args = ap.parse_args()
     shared = args.data or shared_dir()
     casia = os.path.join(shared, "data", "video", "casia-b")
@@ -589,7 +597,7 @@ def main():
             run(["ffmpeg", "-loglevel", "error", "-nostdin", "-y", "-i", video, "-map", "0:v:0", "-start_number", "0",
                  os.path.join(frames_dir, "frame_%05d.png")])
             run([track, video, "-l", args.library, "-o", out, "--quiet", "--background",
-                 "plate:" + os.path.join(casia, PLATE), "--no-overlays"])
+                 "plate:" + os.path.join(casia, PLATE), "--no-overlays"] + args.silo_args.split())
             with open(os.path.join(out, "report.json")) as f:
                 rep = json.load(f)
             with open(os.path.join(out, "points20.json")) as f:
@@ -597,14 +605,17 @@ def main():
             print("%s: silo-track done (%d frames, %d skipped); MediaPipe full and lite ..." % (
                 clip, rep["frames"], rep["skipped_frames"]), file=sys.stderr)
             load = [os.getloadavg()[0]]
-            r = subprocess.run(["node", os.path.join(MP_DIR, "run.mjs"), "--frames", frames_dir, "--out", lm_path,
-                                "--models", "full,lite", "--chromium", CHROMIUM, "--fps", str(rep["settings"]["fps"])],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-            if r.returncode == 3:
-                return skip("MediaPipe peer unavailable: " + r.stderr.strip())
-            if r.returncode != 0:
-                sys.exit("mediapipe_peer: run.mjs failed (%d)\n%s" % (r.returncode, r.stderr))
-            sys.stderr.write(r.stderr)
+            if args.reuse_landmarks and args.work and os.path.exists(lm_path):
+                print("%s: MediaPipe's landmarks of the earlier run in %s reused" % (clip, lm_path), file=sys.stderr)
+            else:
+                r = subprocess.run(["node", os.path.join(MP_DIR, "run.mjs"), "--frames", frames_dir, "--out", lm_path,
+                                    "--models", "full,lite", "--chromium", CHROMIUM, "--fps", str(rep["settings"]["fps"])],
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                if r.returncode == 3:
+                    return skip("MediaPipe peer unavailable: " + r.stderr.strip())
+                if r.returncode != 0:
+                    sys.exit("mediapipe_peer: run.mjs failed (%d)\n%s" % (r.returncode, r.stderr))
+                sys.stderr.write(r.stderr)
             load.append(os.getloadavg()[0])
             with open(lm_path) as f:
                 mp = json.load(f)
