@@ -21,6 +21,19 @@
 
 namespace silo::test {
 
+/// Built with a sanitizer (GCC's macro, clang's feature test): memory and time limits loosen.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool sanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+inline constexpr bool sanitized = true;
+#else
+inline constexpr bool sanitized = false;
+#endif
+#else
+inline constexpr bool sanitized = false;
+#endif
+
 inline std::filesystem::path source_dir() { return SILO_SOURCE_DIR; }
 inline std::filesystem::path data_dir() { return source_dir() / "tests" / "data"; }
 inline std::filesystem::path tools_dir() { return SILO_TOOLS_DIR; }

@@ -31,17 +31,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool sanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-constexpr bool sanitized = true;
-#else
-constexpr bool sanitized = false;
-#endif
-#else
-constexpr bool sanitized = false;
-#endif
+using silo::test::sanitized;
 
 std::string tool(const char* name) { return "'" + (silo::test::tools_dir() / name).string() + "' "; }
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
