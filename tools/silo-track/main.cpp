@@ -1062,6 +1062,10 @@ int main(int argc, char** argv) {
     if (kind == input_kind::masks) overlay_on_mask = true;
     std::vector<double> iou(n, 0.0);
     std::vector<bool> at_border(n, false); // the silhouette is cut by the image's edge (entering, leaving)
+    // Frames the chain tracked: a skipped one (no usable silhouette) holds an interpolated pose for
+    // the animation, but nothing was fitted there, so it is neither drawn nor scored.
+    std::vector<std::uint8_t> tracked_flags(n);
+    for (std::size_t f = 0; f < n; ++f) tracked_flags[f] = path[f] != silo::viterbi_skipped;
     std::vector<silo::io::image8> sheet;
     const std::size_t sheet_count = std::min<std::size_t>(n, 16);
     if (overlays) std::filesystem::create_directories(out / "overlays", ec);
@@ -1073,10 +1077,7 @@ int main(int argc, char** argv) {
     silo::cli::progress bar2("overlays", n, quiet || !overlays);
     for (std::size_t f = 0; f < n; ++f) {
         decode_runs(kept_masks[f], mask);
-        // A frame the chain skipped (no usable silhouette) holds an interpolated pose for the
-        // animation; nothing was fitted there, so it is neither drawn nor scored (IoU 0, not counted
-        // in the tracked frames' mean).
-        const bool frame_tracked = log[f].report.status == silo::tracker_status::ok;
+        const bool frame_tracked = tracked_flags[f] != 0; // else IoU 0, out of the tracked frames' mean
         if (frame_tracked) silo::io::pose_silhouette_mask(body_dims, final_poses[f], width, height, fitted);
         else fitted.assign(std::size_t(width) * std::size_t(height), 0);
         std::size_t inter = 0, uni = 0;
@@ -1134,11 +1135,10 @@ int main(int argc, char** argv) {
     t0 = clock_type::now();
     silo::cli::world_stage_result world;
     {
-        std::vector<std::uint8_t> tracked_flags(n), cut_flags(n);
+        std::vector<std::uint8_t> cut_flags(n);
         std::vector<std::size_t> numbers(n);
         std::vector<Eigen::Vector2d> bottoms(n, Eigen::Vector2d::Constant(std::nan(""))); // observed lowest point
         for (std::size_t f = 0; f < n; ++f) {
-            tracked_flags[f] = path[f] != silo::viterbi_skipped;
             cut_flags[f] = at_border[f];
             numbers[f] = f;
             const silo::silhouette_frame& box = log[f].report.frame;
@@ -1343,7 +1343,7 @@ int main(int argc, char** argv) {
     // apart over those whose silhouette is clear of the image's edge and those it touches (entering,
     // leaving: a partial silhouette); "all_frames" counts untracked frames as 0, as mean_iou once did.
     silo::cli::iou_summary iou_sum;
-    for (std::size_t f = 0; f < n; ++f) iou_sum.add(iou[f], log[f].report.status == silo::tracker_status::ok, at_border[f]);
+    for (std::size_t f = 0; f < n; ++f) iou_sum.add(iou[f], tracked_flags[f] != 0, at_border[f]);
     const double mean_iou = iou_sum.tracked.mean();
     rep += "}, \"mean_iou\": ";
     silo::cli::append_double(rep, mean_iou, 6);

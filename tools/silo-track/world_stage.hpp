@@ -212,18 +212,18 @@ inline std::string world_report_json(const world_stage_result& r, const world_st
     return s;
 }
 
-/// Fitted-vs-observed IoU, summed apart over the tracked frames, those of them clear of the image's
-/// edge and those at it, and every frame (untracked ones as 0).
+/// Fitted-vs-observed IoU, summed apart over the tracked frames and over those of them clear of the
+/// image's edge and those at it; "all frames" is the tracked sum over every frame (untracked as 0).
 struct iou_summary {
     struct part {
         double sum = 0;
         std::size_t frames = 0;
         double mean() const { return frames ? sum / double(frames) : 0.0; }
     };
-    part tracked, clear_of_edge, at_edge, all_frames;
+    part tracked, clear_of_edge, at_edge;
+    std::size_t all_frames = 0;
     void add(double iou, bool is_tracked, bool at_border) {
-        all_frames.sum += is_tracked ? iou : 0.0;
-        ++all_frames.frames;
+        ++all_frames;
         if (!is_tracked) return;
         tracked.sum += iou;
         ++tracked.frames;
@@ -233,8 +233,9 @@ struct iou_summary {
     }
     std::string json() const {
         std::string s = "{";
+        const part all{tracked.sum, all_frames};
         const std::pair<const char*, const part*> parts[] = {
-            {"tracked", &tracked}, {"clear_of_edge", &clear_of_edge}, {"at_edge", &at_edge}, {"all_frames", &all_frames}};
+            {"tracked", &tracked}, {"clear_of_edge", &clear_of_edge}, {"at_edge", &at_edge}, {"all_frames", &all}};
         for (const auto& [k, p] : parts) {
             s += std::string(s.size() > 1 ? ", \"" : "\"") + k + "\": {\"mean\": ";
             append_double(s, p->mean(), 6);

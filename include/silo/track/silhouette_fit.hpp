@@ -264,8 +264,7 @@ private:
                          const outline_linearization& lin, const float* prior_depth, std::uint32_t moved, std::size_t n,
                          float* out) noexcept {
         ++evaluations_;
-        body_pose_frames& fk = moved_fk_;
-        fk = base_fk_;
+        body_pose_frames fk = base_fk_;
         forward_kinematics_update(d, q, moved, fk); // the base's frames but for the moved parts: the same numbers
         std::array<part_shape, body_part_count> shapes;
         body_part_shapes(d, fk, shapes, opt_.shape);
@@ -515,7 +514,6 @@ private:
     body_outline outline_{};
     body_pose_frames fk_{};       ///< residuals()' last forward kinematics
     body_pose_frames base_fk_{};  ///< the linearisation point's (cache_base)
-    body_pose_frames moved_fk_{}; ///< residuals_moved()' work
     body_outline base_outline_{};
     std::array<part_outline, body_part_count> moved_outline_{};
     std::size_t n_obs_ = 0;
