@@ -17,7 +17,7 @@
 //   the current best path and prunes every pair state whose path disagrees
 //   with it at the newest committed real frame (the PAIR there, since a pair
 //   state's past is fixed by its back-pointers), so committed frames never change.
-// Complexity: O(n^3) d2 calls per frame at worst (n = 60: 216k), far fewer in practice: the
+// Complexity: O(n^3) d2 calls per frame at worst (n = 60: 216k), fewer in practice: the
 //   predecessors are tried cheapest first and the scan stops where their cost alone loses;
 //   commit O(n^2 x delay).
 //   Memory: caller storage, storage_bytes(window, capacity): window x capacity^2
@@ -136,10 +136,11 @@ public:
             // D2 needs two unbroken steps; after a gap the first step's velocity is not one frame's.
             const bool use_d2 = !pair_gap_;
             // The predecessors h of each a, cheapest pair cost first: since d2 >= 0, the scan for
-            // pair (a, b) stops at the first h whose cost alone exceeds the best total found, so most
-            // of the n^3 d2 calls are never made (measured: see BENCHMARKS.md, issue 18's speed).
-            // The result is the same argmin as a scan in index order: the least total, ties to the
-            // lowest h.
+            // pair (a, b) stops at the first h whose cost alone exceeds the best total found.  The
+            // scan in index order skipped such h one by one; this one stops, and meets the best
+            // total sooner.  Measured on the held-out walk's second pass (40 states): 2% of the
+            // chain's instructions (BENCHMARKS.md, issue 18's speed).  The result is the same argmin
+            // as a scan in index order: the least total, ties to the lowest h.
             backpointer order[MaxCandidates];
             for (std::size_t a = 0; a < n_prev_; ++a) {
                 std::size_t m = 0;
