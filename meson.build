@@ -146,6 +146,8 @@ foreach l : list_lines['lists/tools.txt']
 endforeach
 tool_targets = []
 if build_tools
+  # The tools' option parser (header-only, Debian's libcli11-dev); the library never uses it.
+  cli11_dep = dependency('CLI11', version: '>= 2', include_type: 'system')
   subdir('tools') # only so that the tools land in <build>/tools, as with CMake
 endif
 

@@ -29,7 +29,7 @@
 set -euo pipefail
 
 packages=(g++ cmake ninja-build meson pkg-config libeigen3-dev libstb-dev libtinygltf-dev
-          nlohmann-json3-dev doctest-dev)
+          nlohmann-json3-dev doctest-dev libcli11-dev)
 clang_packages=(clang libclang-rt-14-dev)
 cross_packages=(g++-aarch64-linux-gnu qemu-user gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
                 qemu-system-arm)
