@@ -109,6 +109,18 @@ target_include_directories(silo_formats SYSTEM PRIVATE ${SILO_TINYGLTF_INCLUDE_D
 target_link_libraries(silo_formats PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(silo_formats PRIVATE ${SILO_WARNING_FLAGS})
 
+# --- silo::pipeline: the pipeline over a whole clip (allocates once per clip) ------
+# The stages of include/silo run in order over one clip, batch or online (clip_tracker.hpp),
+# and the track taken to formats/' writers (clip_outputs.hpp).  silo-track is this plus options.
+silo_read_list(SILO_PIPELINE_SOURCES pipeline.txt)
+add_library(silo_pipeline STATIC ${SILO_PIPELINE_SOURCES})
+add_library(silo::pipeline ALIAS silo_pipeline)
+target_include_directories(silo_pipeline PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/pipeline/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(silo_pipeline PUBLIC silo_formats)
+target_compile_options(silo_pipeline PRIVATE ${SILO_WARNING_FLAGS})
+
 # --- tools ---------------------------------------------------------------------
 # Tools go to <build>/tools, which is SILO_TOOLS_DIR in the tests (Meson: the
 # same, through tools/meson.build).  The tests run them, so tests imply tools.
@@ -130,7 +142,7 @@ if(SILO_BUILD_TOOLS)
     list(GET parts 0 tool_name)
     list(SUBLIST parts 1 -1 tool_sources) # main.cpp first, then any further sources of the tool
     add_executable(${tool_name} ${tool_sources})
-    target_link_libraries(${tool_name} PRIVATE silo_formats CLI11::CLI11)
+    target_link_libraries(${tool_name} PRIVATE silo_pipeline CLI11::CLI11)
     target_include_directories(${tool_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
     target_compile_options(${tool_name} PRIVATE ${SILO_WARNING_FLAGS})
     set_target_properties(${tool_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${SILO_TOOLS_OUTPUT_DIR}")
@@ -149,7 +161,7 @@ if(SILO_BUILD_TESTS)
   add_executable(silo-tests ${SILO_TEST_SOURCES})
   target_include_directories(silo-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_include_directories(silo-tests SYSTEM PRIVATE ${SILO_TINYGLTF_INCLUDE_DIR})
-  target_link_libraries(silo-tests PRIVATE silo_formats doctest::doctest nlohmann_json::nlohmann_json)
+  target_link_libraries(silo-tests PRIVATE silo_pipeline doctest::doctest nlohmann_json::nlohmann_json)
   target_compile_options(silo-tests PRIVATE ${SILO_WARNING_FLAGS})
   # Absolute paths, so tests never depend on the working directory.
   target_compile_definitions(silo-tests PRIVATE
@@ -190,8 +202,8 @@ if(SILO_BUILD_FUZZ)
 endif()
 
 # --- install: cmake --install BUILD --prefix P -----------------------------------
-# P/include/silo (core + silo/io), P/lib/libsilo_formats.a, P/bin/<tools>,
-# P/lib/cmake/silo (find_package(silo): silo::core, silo::formats) and
+# P/include/silo (core + silo/io + silo/pipeline), P/lib/libsilo_formats.a, libsilo_pipeline.a,
+# P/bin/<tools>, P/lib/cmake/silo (find_package(silo): silo::core, silo::formats, silo::pipeline) and
 # P/lib/pkgconfig/silo.pc, silo-formats.pc (the same .pc templates as Meson's).
 # Everything is relative to P, so --prefix may differ from CMAKE_INSTALL_PREFIX.
 # scripts/package-test.sh builds the consumers of tests/package/ against it.
@@ -200,9 +212,10 @@ if(SILO_INSTALL)
   set(SILO_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/silo")
   set_target_properties(silo_core PROPERTIES EXPORT_NAME core)
   set_target_properties(silo_formats PROPERTIES EXPORT_NAME formats)
-  install(DIRECTORY include/silo formats/include/silo
+  set_target_properties(silo_pipeline PROPERTIES EXPORT_NAME pipeline)
+  install(DIRECTORY include/silo formats/include/silo pipeline/include/silo
           DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" FILES_MATCHING PATTERN "*.hpp")
-  install(TARGETS silo_core silo_formats EXPORT silo-targets
+  install(TARGETS silo_core silo_formats silo_pipeline EXPORT silo-targets
           ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}") # include dir: the targets' INSTALL_INTERFACE
   install(EXPORT silo-targets NAMESPACE silo:: FILE silo-targets.cmake DESTINATION "${SILO_CMAKE_DIR}")
   configure_package_config_file(cmake/silo-config.cmake.in "${PROJECT_BINARY_DIR}/silo-config.cmake"

@@ -31,7 +31,7 @@ build_root = meson.current_build_dir()
 
 # Non-blank lines of a list file that are not '#' comments (CMake: silo_read_lines).
 list_lines = {}
-foreach list_file : ['lists/formats.txt', 'lists/tests.txt', 'lists/tools.txt', 'fuzz/targets.txt']
+foreach list_file : ['lists/formats.txt', 'lists/pipeline.txt', 'lists/tests.txt', 'lists/tools.txt', 'fuzz/targets.txt']
   lines = []
   foreach l : fs.read(list_file).split('\n')
     l = l.strip()
@@ -100,6 +100,21 @@ silo_formats_dep = declare_dependency(
   dependencies: silo_dep,
   version: meson.project_version())
 
+# The pipeline over a whole clip (allocates once per clip): clip_tracker.hpp, clip_outputs.hpp.
+pipeline_inc = include_directories('pipeline/include')
+silo_pipeline_lib = static_library('silo_pipeline',
+  files(list_lines['lists/pipeline.txt']),
+  include_directories: pipeline_inc,
+  dependencies: [silo_formats_dep],
+  cpp_args: warning_flags,
+  implicit_include_directories: false,
+  install: is_main)
+silo_pipeline_dep = declare_dependency(
+  link_with: silo_pipeline_lib,
+  include_directories: pipeline_inc,
+  dependencies: silo_formats_dep,
+  version: meson.project_version())
+
 # The pkg-config names (cmake/silo.pc.in, cmake/silo-formats.pc.in).
 meson.override_dependency('silo', silo_dep)
 meson.override_dependency('silo-formats', silo_formats_dep)
@@ -108,6 +123,7 @@ meson.override_dependency('silo-formats', silo_formats_dep)
 if is_main
   install_subdir('include/silo', install_dir: get_option('includedir'))
   install_subdir('formats/include/silo', install_dir: get_option('includedir'))
+  install_subdir('pipeline/include/silo', install_dir: get_option('includedir'))
   # The .pc files come from CMake's templates (one source for both builds),
   # with the prefix found from the file's place (${pcfiledir}), as CMake's.
   pc_dir = get_option('libdir') / 'pkgconfig'
@@ -165,7 +181,7 @@ if build_tests
   silo_tests = executable('silo-tests',
     files(list_lines['lists/tests.txt']),
     include_directories: include_directories('tests'),
-    dependencies: [silo_formats_dep, doctest_dep, json_dep],
+    dependencies: [silo_pipeline_dep, doctest_dep, json_dep],
     # Absolute paths, so tests never depend on the working directory.
     cpp_args: warning_flags + [
       '-DSILO_SOURCE_DIR="@0@"'.format(src_root),

@@ -3,7 +3,7 @@
 # read by the top-level meson.build.
 foreach spec : tool_specs
   tool_targets += executable(spec[0], spec[1],
-    dependencies: [silo_formats_dep, cli11_dep],
+    dependencies: [silo_pipeline_dep, cli11_dep],
     include_directories: include_directories('.'),
     cpp_args: warning_flags,
     implicit_include_directories: false,

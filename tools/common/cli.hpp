@@ -14,9 +14,15 @@
 #include <string_view>
 #include <vector>
 
+#include "silo/io/text_output.hpp"
+
 #include <unistd.h>
 
 namespace silo::cli {
+
+using silo::io::append_double;      // (silo/io/text_output.hpp)
+using silo::io::append_json_string;
+using silo::io::write_file_atomic;
 
 /// Print "tool: error: message" (and a hint line when given) to stderr; returns exit code 1.
 inline int fail(std::string_view tool, std::string_view message, std::string_view hint = {}) {
@@ -33,33 +39,6 @@ inline int usage_error(std::string_view tool, std::string_view message) {
 }
 
 inline bool stderr_is_terminal() { return ::isatty(2) == 1; }
-
-/// Write `data` to `path` atomically (temporary file in the same folder, then rename).
-inline bool write_file_atomic(const std::string& path, std::string_view data, std::string& error) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    std::error_code ec;
-    if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) {
-        error = "cannot write " + path + ": " + std::strerror(errno);
-        return false;
-    }
-    const bool ok_write = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-    const bool ok_close = std::fclose(f) == 0;
-    if (!ok_write || !ok_close) {
-        error = "cannot write " + path + ": " + std::strerror(errno);
-        std::remove(tmp.c_str());
-        return false;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        error = "cannot rename into " + path + ": " + std::strerror(errno);
-        std::remove(tmp.c_str());
-        return false;
-    }
-    return true;
-}
 
 /// A one-line progress bar on stderr, shown only on a terminal and unless quiet.
 class progress {
@@ -88,36 +67,5 @@ private:
     bool enabled_;
     int last_ = -1;
 };
-
-/// Append a double in shortest round-trip-safe-enough form (%.*g).
-inline void append_double(std::string& s, double v, int digits = 9) {
-    char buf[64];
-    if (v == 0) v = 0;
-    const int n = std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    s.append(buf, n > 0 ? std::size_t(n) : 0);
-}
-
-/// JSON string literal.
-inline void append_json_string(std::string& s, std::string_view v) {
-    s += '"';
-    for (char c : v) {
-        switch (c) {
-        case '"': s += "\\\""; break;
-        case '\\': s += "\\\\"; break;
-        case '\n': s += "\\n"; break;
-        case '\r': s += "\\r"; break;
-        case '\t': s += "\\t"; break;
-        default:
-            if (static_cast<unsigned char>(c) < 0x20) {
-                char buf[8];
-                std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(c));
-                s += buf;
-            } else {
-                s += c;
-            }
-        }
-    }
-    s += '"';
-}
 
 } // namespace silo::cli

@@ -15,7 +15,7 @@
 // (its caches and memory bus are still shared).
 #include "common/batch_lookup.hpp"
 #include "common/cli.hpp"
-#include "silo-track/refine_track.hpp"
+#include "silo/pipeline/refine_track.hpp"
 
 #include "silo/features/distance_transform.hpp"
 #include "silo/features/silhouette_descriptor.hpp"
@@ -934,7 +934,7 @@ void stage_refine(context& c, stage_report& r) {
         std::vector<std::byte> storage(tracker_t::storage_bytes(bench_w, bench_h, lib.views().size(), n, o));
         auto trk = std::make_unique<tracker_t>();
         std::vector<double> raw, coeffs(silo::spline_coefficient_count(n, d)), smoothed(n * d);
-        silo::cli::refine_track_report rep;
+        silo::pipeline::refine_track_report rep;
         bool ok = true;
         double t_refine = 1e30;
         const double s = best_seconds(
@@ -944,7 +944,7 @@ void stage_refine(context& c, stage_report& r) {
                 ok = ok && decoded_poses(*trk, n, raw);
                 ok = ok && silo::smooth_poses(raw, n, coeffs, smoothed) == silo::spline_status::ok;
                 const double t0 = cpu_now();
-                ok = ok && silo::cli::refine_track(dims, raw, n, bench_w, bench_h,
+                ok = ok && silo::pipeline::refine_track(dims, raw, n, bench_w, bench_h,
                                                    [&](std::size_t f) { return silo::mask_view(masks[f].data(), bench_w, bench_h); }, ro, so, rep);
                 t_refine = std::min(t_refine, cpu_now() - t0);
             },

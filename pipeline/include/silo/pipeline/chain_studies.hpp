@@ -1,4 +1,4 @@
-// silo-track's research studies of the first-order chain (paper §3.4):
+// silo/pipeline/chain_studies.hpp - research studies of the first-order chain (paper §3.4):
 //
 //   convergence (Fig. 13): the chain decoded many times, each with its first
 //     frame forced to a random library pose (placed on the first frame's
@@ -26,7 +26,7 @@
 #include <set>
 #include <vector>
 
-namespace silo::cli {
+namespace silo::pipeline {
 
 struct chain_tables {
     std::vector<std::vector<float>> unary;                 ///< per frame, per candidate (empty: skipped)
@@ -206,4 +206,4 @@ inline prefix_study study_prefixes(const chain_tables& t) {
     return out;
 }
 
-} // namespace silo::cli
+} // namespace silo::pipeline

@@ -1,5 +1,5 @@
-// silo-track's refinement pass (paper §2.4, Eq. 6): the smoothed poses'
-// spline blocks, refined one after another against the observed masks.
+// silo/pipeline/refine_track.hpp - the batch pipeline's refinement pass (paper §2.4, Eq. 6): the
+// smoothed poses' spline blocks, refined one after another against the observed masks.
 //
 // The core (silo/track/refine.hpp) refines one block; this drives it over a
 // clip: it fits the splines, keeps the observations of the frames the
@@ -18,7 +18,7 @@
 #include <memory>
 #include <vector>
 
-namespace silo::cli {
+namespace silo::pipeline {
 
 struct refine_track_report {
     double before = 0, after = 0;  ///< mean zeta (pixels) over refined frames, before and after
@@ -90,4 +90,4 @@ inline bool refine_track(const body_dimensions& dims, std::vector<double>& poses
     return true;
 }
 
-} // namespace silo::cli
+} // namespace silo::pipeline

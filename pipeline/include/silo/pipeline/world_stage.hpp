@@ -1,6 +1,6 @@
-// silo-track's export stage in the world: the tracked clip placed on the floor in metres, its foot
-// contacts and skate, the skate removed, the gait figures; the report.json fields and the --summary
-// table of them.
+// silo/pipeline/world_stage.hpp - the pipeline's stage in the world: the tracked clip placed on the
+// floor in metres, its foot contacts and skate, the skate removed, the gait figures; the
+// report.json fields and the --summary table of them.
 //
 //   world_stage(...) -> world_stage_result: the animated frames (first to last tracked) as poses and
 //   pelvis positions for track.glb / track.bvh, trajectory.csv rows, per-frame flags, and figures.
@@ -8,10 +8,10 @@
 // The work is in the core headers silo/track/world_placement.hpp (scale, ground line, elevation,
 // held frames), foot_contacts.hpp (contacts, skate), foot_lock.hpp (skate removal) and
 // gait_summary.hpp (speed, stride, cadence); this only runs them in order and formats the result.
-// Allocates (a tool).
+// Allocates (the pipeline layer: once per clip).
 #pragma once
 
-#include "common/cli.hpp"
+#include "silo/io/text_output.hpp"
 
 #include "silo/body/body_dimensions.hpp"
 #include "silo/body/body_model.hpp"
@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-namespace silo::cli {
+namespace silo::pipeline {
 
 struct world_stage_options {
     silo::world_placement_options placement;
@@ -151,7 +151,7 @@ inline bool world_stage(const silo::body_dimensions& body, const std::vector<sil
 
 /// The report.json object "world": {...} (no leading comma).
 inline std::string world_report_json(const world_stage_result& r, const world_stage_options& o) {
-    auto num = [](std::string& s, double v, int digits = 6) { append_double(s, std::isfinite(v) ? v : 0.0, digits); };
+    auto num = [](std::string& s, double v, int digits = 6) { io::append_double(s, std::isfinite(v) ? v : 0.0, digits); };
     std::string s = "\"world\": {\"first_frame\": " + std::to_string(r.clip.first) +
                     ", \"last_frame\": " + std::to_string(r.clip.last) +
                     ", \"animated_frames\": " + std::to_string(r.clip.last - r.clip.first + 1) +
@@ -238,7 +238,7 @@ struct iou_summary {
             {"tracked", &tracked}, {"clear_of_edge", &clear_of_edge}, {"at_edge", &at_edge}, {"all_frames", &all}};
         for (const auto& [k, p] : parts) {
             s += std::string(s.size() > 1 ? ", \"" : "\"") + k + "\": {\"mean\": ";
-            append_double(s, p->mean(), 6);
+            io::append_double(s, p->mean(), 6);
             s += ", \"frames\": " + std::to_string(p->frames) + "}";
         }
         return s + "}";
@@ -284,4 +284,4 @@ inline std::string world_summary_table(const std::string& name, std::size_t fram
     return s;
 }
 
-} // namespace silo::cli
+} // namespace silo::pipeline

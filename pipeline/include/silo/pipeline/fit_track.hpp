@@ -1,6 +1,6 @@
-// silo-track's fit pass: calibrate the performer's body on the frames the chain
-// matched best, then lay every tracked frame's pose onto its mask with that body
-// (silo/track/body_calibration.hpp, silo/track/silhouette_fit.hpp).
+// silo/pipeline/fit_track.hpp - the batch pipeline's fit pass: calibrate the performer's body on
+// the frames the chain matched best, then lay every tracked frame's pose onto its mask with that
+// body (silo/track/body_calibration.hpp, silo/track/silhouette_fit.hpp).
 //
 // The chained poses are library poses placed by their bounding boxes on the
 // standard figure; this pass (before smoothing) turns them into poses of the
@@ -20,7 +20,7 @@
 #include <memory>
 #include <vector>
 
-namespace silo::cli {
+namespace silo::pipeline {
 
 struct fit_track_options {
     bool calibrate = true;                 ///< fit the body (else keep `body` as given)
@@ -140,4 +140,4 @@ inline bool fit_track(std::vector<double>& poses, std::span<const std::int32_t> 
     return true;
 }
 
-} // namespace silo::cli
+} // namespace silo::pipeline
