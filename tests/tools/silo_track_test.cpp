@@ -196,6 +196,37 @@ TEST_CASE("silo-track: a video is segmented then tracked; frames folders too; ov
     fs::remove_all(dir);
 }
 
+TEST_CASE("examples/track-video: the batch pipeline as a library object writes silo-track's track.glb, track.bvh and trajectory.csv") {
+    // The example (under 60 lines) runs silo::pipeline with its defaults; silo-track with its own
+    // defaults must give the same bytes, on masks and on a folder of colour frames (segmented,
+    // online background: the example has no options).
+    const fs::path dir = silo::test::fresh_temp_dir("silo-track-example");
+    const fs::path lib = dir / "walk.silo", masks = dir / "masks";
+    make_library_and_walk(lib, masks);
+    make_video(masks, dir);
+    for (const char* in : {"masks", "frames"}) {
+        CAPTURE(in);
+        const fs::path a = dir / (std::string(in) + "-example"), b = dir / (std::string(in) + "-track");
+        auto r = silo::test::run_command(tool("track-video") + q(dir / in) + " " + q(lib) + " " + q(a));
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        CHECK(r.output.find("30 frames, mean IoU") != std::string::npos);
+        r = silo::test::run_command(tool("silo-track") + q(dir / in) + " -l " + q(lib) + " --quiet --no-overlays -o " + q(b));
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        for (const char* f : {"track.glb", "track.bvh", "trajectory.csv"}) {
+            CAPTURE(f);
+            const std::string x = silo::test::read_text(a / f), y = silo::test::read_text(b / f);
+            CHECK(!x.empty());
+            CHECK(x == y);
+        }
+    }
+    // Its errors name what is wrong and exit non-zero.
+    auto r = silo::test::run_command(tool("track-video") + q(dir / "none") + " " + q(lib) + " " + q(dir / "x"));
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find("track-video: error:") != std::string::npos);
+    r = silo::test::run_command(tool("track-video"));
+    CHECK(r.exit_code == 2);
+}
+
 TEST_CASE("silo-track --online: y4m on stdin, lines printed as committed equal the final poses.csv; a long delay is batch") {
     const fs::path dir = silo::test::fresh_temp_dir("silo-track-online");
     const fs::path lib = dir / "walk.silo", masks = dir / "masks";

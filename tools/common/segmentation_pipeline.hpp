@@ -268,28 +268,31 @@ inline int skip_frames(std::string_view tool, silo::io::frame_source& src, long 
     return silo::pipeline::skip_frames(src, start, e) ? 0 : fail(tool, e);
 }
 
+/// The pipeline layer's notes as "tool: ..." lines and its progress as a bar in `bar` (a terminal
+/// only), or nothing when quiet.
+inline silo::pipeline::stage_messages tool_messages(std::string_view tool, bool quiet, std::unique_ptr<progress>& bar) {
+    silo::pipeline::stage_messages m;
+    if (quiet) return m;
+    m.note = [tool](const std::string& line) { std::fprintf(stderr, "%.*s: %s\n", int(tool.size()), tool.data(), line.c_str()); };
+    m.progress = [&bar](const std::string& label, std::size_t done, std::size_t total) {
+        if (done == std::size_t(-1)) {
+            bar.reset();
+            return;
+        }
+        if (!bar) bar = std::make_unique<progress>(label, total, false);
+        bar->update(done);
+    };
+    return m;
+}
+
 /// INPUT -> background model -> one mask per next() call, for a tool.
 class segmentation_pipeline : public silo::pipeline::segmentation_pipeline {
 public:
     /// @return 0 or the exit code of an error (already printed)
     int open(std::string_view tool, const std::string& input, const segmentation_options& a, bool quiet) {
         tool_ = tool;
-        silo::pipeline::stage_messages m;
-        if (!quiet) {
-            m.note = [tool](const std::string& line) {
-                std::fprintf(stderr, "%.*s: %s\n", int(tool.size()), tool.data(), line.c_str());
-            };
-            m.progress = [this](const std::string& label, std::size_t done, std::size_t total) {
-                if (done == std::size_t(-1)) {
-                    bar_.reset();
-                    return;
-                }
-                if (!bar_) bar_ = std::make_unique<progress>(label, total, false);
-                bar_->update(done);
-            };
-        }
         silo::pipeline::pipeline_error e;
-        const bool ok = silo::pipeline::segmentation_pipeline::open(input, a, m, e);
+        const bool ok = silo::pipeline::segmentation_pipeline::open(input, a, tool_messages(tool, quiet, bar_), e);
         bar_.reset();
         return ok ? 0 : fail(tool, e);
     }

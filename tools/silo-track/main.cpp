@@ -34,8 +34,10 @@
 #include "silo/io/track_export.hpp"
 #include "silo/io/silo_file_writer.hpp"
 #include "silo/library/pose_library.hpp"
+#include "silo/pipeline/clip_input.hpp"
 #include "silo/pipeline/clip_outputs.hpp"
 #include "silo/pipeline/clip_tracker.hpp"
+#include "silo/pipeline/library_file.hpp"
 #include "silo/track/frame_tracker.hpp"
 #include "silo/track/limb_labels.hpp"
 #include "silo/track/tracker.hpp"
@@ -173,36 +175,7 @@ void print_help() {
         "  ffmpeg -i walk.mp4 -f yuv4mpegpipe - | silo-track - -l default.silo -o out/live --online > poses.csv\n");
 }
 
-enum class input_kind { masks, frames, video };
-const char* to_string(input_kind k) { return k == input_kind::masks ? "masks" : k == input_kind::frames ? "frames" : "video"; }
-
-/// Every pixel 0 or 255 and grey: a mask, not a photograph.
-bool strictly_binary(const silo::io::image8& img) {
-    const int c = img.channels;
-    for (std::size_t i = 0; i + std::size_t(c) <= img.pixels.size(); i += std::size_t(c)) {
-        const std::uint8_t v = img.pixels[i];
-        if (v != 0 && v != 255) return false;
-        for (int k = 1; k < std::min(c, 3); ++k)
-            if (img.pixels[i + std::size_t(k)] != v) return false;
-    }
-    return true;
-}
-
-/// forced: 1 masks, 0 frames, -1 decide.  Folders and globs are looked at; files and '-' are video.
-input_kind classify_input(const std::string& input, int forced) {
-    if (forced == 1) return input_kind::masks;
-    std::error_code ec;
-    const bool folder = std::filesystem::is_directory(input, ec) || input.find_first_of("*?[") != std::string::npos;
-    if (!folder || input == "-") return input_kind::video;
-    if (forced == 0) return input_kind::frames;
-    std::vector<silo::io::image_list_entry> list;
-    if (!silo::io::list_image_files(input, list) || list.empty()) return input_kind::masks; // opening says what is wrong
-    silo::io::image8 img;
-    silo::io::image_read_options ro;
-    ro.max_pixels = silo::cli::max_frame_pixels;
-    if (!silo::io::read_image(list.front().path, img, ro)) return input_kind::masks;
-    return strictly_binary(img) ? input_kind::masks : input_kind::frames;
-}
+using silo::pipeline::input_kind;
 
 // The online stream's lines: frame_tracker::next_pose() says when a frame's pose is final (its
 // state committed, the next real frame committed when it was skipped, and with smoothing every
@@ -475,50 +448,32 @@ int main(int argc, char** argv) {
     }
 
     // Library, mapped in place.
-    silo::io::mapped_file mf;
+    silo::pipeline::library_file library;
+    silo::pipeline::pipeline_error perr;
+    if (!library.open(lib_path, perr)) return silo::cli::fail(tool, perr);
+    const silo::pose_library_view& lib = library.view();
     std::string err;
-    if (!mf.open(lib_path, err)) return silo::cli::fail(tool, err);
-    silo::silo_file_view file;
-    if (const silo::silo_file_error e = silo::silo_file_view::open(mf.data(), mf.size(), file))
-        return silo::cli::fail(tool, silo::io::describe(e, lib_path));
-    silo::pose_library_view lib;
-    if (const silo::library_error e = silo::pose_library_view::open(file, lib))
-        return silo::cli::fail(tool, silo::io::describe(e, lib_path));
 
-    // Frames: masks read as they are, anything else segmented.
-    const input_kind kind = classify_input(input, forced_kind);
-    const std::string input_name = input == "-" ? std::string("<stdin>") : input;
-    std::unique_ptr<silo::io::frame_source> mask_src;
-    silo::cli::segmentation_pipeline seg;
-    silo::io::frame_source* src = nullptr;
-    if (kind == input_kind::masks) {
-        if (int rc = silo::cli::open_checked_frame_source(tool, input, seg_opt, mask_src)) return rc;
-        if (int rc = silo::cli::skip_frames(tool, *mask_src, seg_opt.start)) return rc;
-        src = mask_src.get();
-    } else {
-        if (int rc = seg.open(tool, input, seg_opt, quiet)) return rc;
-        src = &seg.source();
-    }
-    const int width = src->width(), height = src->height();
-    const std::size_t npix = std::size_t(width) * std::size_t(height);
-    if (fps <= 0) fps = src->fps() > 0 ? src->fps() : 30;
+    // Frames: masks read as they are, anything else segmented (silo/pipeline/clip_input.hpp).
+    silo::pipeline::input_options iopt;
+    iopt.segmentation = seg_opt;
+    if (forced_kind == 1) iopt.kind = input_kind::masks;
+    if (forced_kind == 0) iopt.kind = input_kind::frames;
+    silo::pipeline::clip_input in;
+    std::unique_ptr<silo::cli::progress> seg_bar;
+    if (!in.open(input, iopt, silo::cli::tool_messages(tool, quiet, seg_bar), perr)) return silo::cli::fail(tool, perr);
+    seg_bar.reset();
+    const input_kind kind = in.kind();
+    const std::string& input_name = in.name();
+    silo::pipeline::segmentation_pipeline& seg = in.segmentation();
+    const int width = in.width(), height = in.height();
+    if (fps <= 0) fps = in.fps() > 0 ? in.fps() : 30;
 
     // Batch: the clip's length is the tracker's window.
     std::size_t window = 0;
     if (!online) {
-        std::int64_t known = kind == input_kind::masks ? src->frame_count() : seg.expected_frames();
-        if (kind == input_kind::masks && known >= 0) {
-            known = std::max<std::int64_t>(0, known - seg_opt.start);
-            if (seg_opt.frames > 0) known = std::min<std::int64_t>(known, seg_opt.frames);
-        }
-        if (known < 0 && src->can_rewind()) { // a video of unknown length: count it (from after --start)
-            std::int64_t count = 0;
-            if (const auto r = src->skip(std::int64_t{1} << 40, count); !r) return silo::cli::fail(tool, r.description());
-            if (const auto r = src->rewind(); !r) return silo::cli::fail(tool, r.description());
-            if (int rc = silo::cli::skip_frames(tool, *src, seg_opt.start)) return rc;
-            known = count;
-            if (seg_opt.frames > 0) known = std::min<std::int64_t>(known, seg_opt.frames);
-        }
+        std::int64_t known = -1;
+        if (!in.frames_to_come(known, perr)) return silo::cli::fail(tool, perr);
         if (known < 0) known = std::int64_t(topt.second_order ? max_stream_frames_second_order : max_stream_frames);
         if (known == 0) return silo::cli::fail(tool, input_name + ": no frames to track");
         window = std::size_t(known);
@@ -546,32 +501,17 @@ int main(int argc, char** argv) {
                              "the last frame's poses\n", tool, lib_path.c_str());
 
     const silo::body_dimensions dims = silo::standard_body_dimensions();
-    std::vector<std::uint8_t> mask(npix);
+    std::vector<std::uint8_t> mask;
     double t_read = 0;
-    const std::int64_t expected = online ? src->frame_count() : std::int64_t(window);
+    const std::int64_t expected = online ? in.source().frame_count() : std::int64_t(window);
     silo::cli::progress bar("tracking", expected > 0 ? std::size_t(expected) : 0, quiet);
     std::size_t skipped = 0, pushed = 0;
     std::string png;
-    silo::io::frame fr;
+    silo::io::frame& fr = in.frame();
     for (std::size_t f = 0;; ++f) {
         auto t0 = clock_type::now();
         bool got = false;
-        if (kind == input_kind::masks) {
-            if (seg_opt.frames > 0 && f >= std::size_t(seg_opt.frames)) break;
-            if (const auto r = src->next(fr, got); !r) return silo::cli::fail(tool, r.description());
-            if (got && (fr.width != width || fr.height != height))
-                return silo::cli::fail(tool, (fr.name.empty() ? input_name : fr.name) + ": " + std::to_string(fr.width) + "x" +
-                                                 std::to_string(fr.height) + " differs from the first mask's " +
-                                                 std::to_string(width) + "x" + std::to_string(height));
-            if (got)
-                for (std::size_t i = 0; i < npix; ++i) {
-                    const std::uint8_t* p = &fr.rgb[3 * i];
-                    mask[i] = (77 * p[0] + 150 * p[1] + 29 * p[2]) >> 8 > 127 ? 255 : 0;
-                }
-        } else {
-            silo::foreground_result fres;
-            if (int rc = seg.next(fr, mask, got, fres)) return rc;
-        }
+        if (!in.next(mask, got, perr)) return silo::cli::fail(tool, perr);
         if (!got) break;
         if (!online && f >= window)
             return silo::cli::fail(tool, input_name + ": more than " + std::to_string(window) + " frames from a stream",
@@ -613,7 +553,7 @@ int main(int argc, char** argv) {
     if (ec) return silo::cli::fail(tool, "cannot create " + out_dir + ": " + ec.message());
     std::unique_ptr<silo::io::frame_source> again;
     if (overlays && kind != input_kind::masks && !overlay_on_mask) {
-        if (src->can_rewind()) {
+        if (in.source().can_rewind()) {
             if (const auto r = silo::io::open_frame_source(input, again, silo::cli::frame_source_options_for(seg_opt)); !r)
                 return silo::cli::fail(tool, r.description());
             if (int rc = silo::cli::skip_frames(tool, *again, seg_opt.start)) return rc;

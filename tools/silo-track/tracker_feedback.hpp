@@ -6,7 +6,7 @@
 // (smallest zeta; the chain has not decided the frame yet), rendered at its image mapping.
 #pragma once
 
-#include "common/segmentation_pipeline.hpp"
+#include "silo/pipeline/segmentation.hpp"
 
 #include "silo/body/body_dimensions.hpp"
 #include "silo/io/overlay.hpp"
@@ -31,7 +31,7 @@ struct feedback_state {
 template <class Tracker>
 void feed_back_silhouette(const Tracker& trk, std::size_t f, const silo::tracker_frame_report& report,
                           const silo::body_dimensions& dims, int width, int height, feedback_state& st,
-                          segmentation_pipeline& seg) {
+                          silo::pipeline::segmentation_pipeline& seg) {
     if (report.status != silo::tracker_status::ok || report.candidates == 0) {
         st.seen = 0;
         return;

@@ -63,7 +63,8 @@ struct segmentation_options {
 /// Options for opening any INPUT as frames, with the frame-size limit.
 inline silo::io::frame_source_options frame_source_options_for(const segmentation_options& a) {
     silo::io::frame_source_options so;
-    so.ffmpeg = a.ffmpeg;
+    const char* env = a.ffmpeg.empty() ? std::getenv("SILO_FFMPEG") : nullptr;
+    so.ffmpeg = !a.ffmpeg.empty() ? a.ffmpeg : env && *env ? env : "ffmpeg"; // (as the tools' finish_segmentation_options)
     so.image.max_pixels = max_frame_pixels;
     return so;
 }
