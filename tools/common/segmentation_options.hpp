@@ -5,6 +5,7 @@
 #pragma once
 
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/io/frame_source.hpp"
 #include "silo/segment/background_model.hpp"
@@ -13,10 +14,12 @@
 #include "silo/segment/silhouette_prior.hpp"
 #include "silo/segment/two_pass_background.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <iterator>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -28,7 +31,7 @@ namespace silo::cli {
 // declared frame size can ask for at under 2 GB.  4K UHD (8.3 Mpixel) is well inside.
 constexpr std::size_t max_frame_pixels = std::size_t{1} << 24;
 
-/// The help lines of the options parse_segmentation_option() reads.
+/// The help lines of the options add_segmentation_options() (and parse_segmentation_option()) read.
 inline const char* segmentation_help() {
     return "Background model:\n"
            "  --background auto      online (the default; measured best over the shared clips, above all where\n"
@@ -112,22 +115,42 @@ inline bool parse_ll(const std::string& s, long long& out) {
     return ec == std::errc() && p == s.data() + s.size();
 }
 
-/// If argv[i] is one of segmentation_help()'s options, read it (and its value, advancing i) and set
-/// `handled`.  @return 0, or the exit code of a usage error (already printed)
-inline int parse_segmentation_option(std::string_view tool, int argc, char** argv, int& i, segmentation_options& a,
-                                     bool& handled) {
-    const std::string s = argv[i];
-    handled = true;
-    std::string v;
-    auto value = [&](std::string& out) -> bool {
-        if (i + 1 >= argc) return false;
-        out = argv[++i];
-        return true;
-    };
-    auto need = [&]() -> int { return usage_error(tool, "option " + s + " needs a value"); };
-    auto bad = [&](const char* what) -> int { return usage_error(tool, "option " + s + ": '" + v + "' is not " + what); };
+/// The options of segmentation_help() that take a value, and its flags.
+inline constexpr std::string_view segmentation_value_options[] = {
+    "--background", "--plate-frames", "--samples",  "--learning-rate", "--noise-floor", "--threshold",
+    "--chroma-weight", "--smoothness", "--shadow-texture", "--prior-factor", "--prior-frames", "--chroma-support",
+    "--two-pass", "--keep", "--min-area", "--start", "--frames", "--ffmpeg"};
+inline constexpr std::string_view segmentation_flags[] = {"--adapt",  "--no-adapt", "--shadows", "--no-shadows",
+                                                          "--prior",  "--no-prior", "--no-hold", "--no-fill"};
+
+/// Set the flag `s` (one of segmentation_flags) in `a`.  @return false if `s` is none of them
+inline bool set_segmentation_flag(std::string_view s, segmentation_options& a) {
+    if (s == "--adapt")
+        a.adapt = 1;
+    else if (s == "--no-adapt")
+        a.adapt = 0;
+    else if (s == "--shadows")
+        a.fg.shadows = true;
+    else if (s == "--no-shadows")
+        a.fg.shadows = false;
+    else if (s == "--prior")
+        a.use_prior = true;
+    else if (s == "--no-prior")
+        a.use_prior = false;
+    else if (s == "--no-hold")
+        a.hold = false;
+    else if (s == "--no-fill")
+        a.fg.fill_holes = false;
+    else
+        return false;
+    return true;
+}
+
+/// Read the value `v` of the option `s` (one of segmentation_value_options) into `a`.
+/// @return empty, or the usage error's message for a bad value
+inline std::string set_segmentation_value(std::string_view s, const std::string& v, segmentation_options& a) {
+    auto bad = [&](const char* what) { return "option " + std::string(s) + ": '" + v + "' is not " + what; };
     if (s == "--background") {
-        if (!value(v)) return need();
         if (v == "auto")
             a.mode = background_mode::auto_;
         else if (v == "batch")
@@ -140,24 +163,16 @@ inline int parse_segmentation_option(std::string_view tool, int argc, char** arg
         } else
             return bad("auto, batch, online or plate:PATH");
     } else if (s == "--plate-frames") {
-        if (!value(v)) return need();
         if (!parse_ll(v, a.plate_frames) || a.plate_frames < 1) return bad("a positive frame count");
-    } else if (s == "--adapt") {
-        a.adapt = 1;
-    } else if (s == "--no-adapt") {
-        a.adapt = 0;
     } else if (s == "--samples") {
         long long k = 0;
-        if (!value(v)) return need();
         if (!parse_ll(v, k) || k < 2 || k > silo::batch_background::max_samples_limit) return bad("a count 2..64");
         a.samples = static_cast<int>(k);
         a.samples_given = true;
     } else if (s == "--learning-rate") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.online.learning_rate) || a.online.learning_rate <= 0 || a.online.learning_rate > 1)
             return bad("a rate in (0, 1]");
     } else if (s == "--noise-floor") {
-        if (!value(v)) return need();
         const std::size_t comma = v.find(',');
         float l = 0, c = 0;
         if (!parse_float(v.substr(0, comma), l) || l <= 0) return bad("L or L,C with positive grey levels");
@@ -166,49 +181,28 @@ inline int parse_segmentation_option(std::string_view tool, int argc, char** arg
             return bad("L or L,C with positive grey levels");
         a.batch.floor = a.online.floor = silo::spread_floor{l, c};
     } else if (s == "--threshold") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.fg.threshold) || a.fg.threshold <= 0) return bad("a positive number");
         a.batch.ghost_threshold = a.fg.threshold;
     } else if (s == "--chroma-weight") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.fg.chroma_weight) || a.fg.chroma_weight < 0) return bad("a number >= 0");
         a.batch.chroma_weight = a.fg.chroma_weight;
     } else if (s == "--smoothness") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.fg.smoothness) || a.fg.smoothness < 0) return bad("a number >= 0");
-    } else if (s == "--shadows") {
-        a.fg.shadows = true;
-    } else if (s == "--no-shadows") {
-        a.fg.shadows = false;
     } else if (s == "--shadow-texture") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.fg.shadow_texture) || a.fg.shadow_texture < -1) return bad("a correlation (-1..1, or above 1 for none)");
-    } else if (s == "--prior") {
-        a.use_prior = true;
-    } else if (s == "--no-prior") {
-        a.use_prior = false;
     } else if (s == "--prior-factor") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.fg.prior_factor) || a.fg.prior_factor <= 0 || a.fg.prior_factor > 1) return bad("a factor in (0, 1]");
     } else if (s == "--prior-frames") {
         long long k = 0;
-        if (!value(v)) return need();
         if (!parse_ll(v, k) || k < 0 || k > 65000) return bad("a frame count 0..65000");
         a.prior.persist_frames = static_cast<int>(k);
     } else if (s == "--chroma-support") {
-        if (!value(v)) return need();
         if (!parse_float(v, a.fg.chroma_support) || a.fg.chroma_support < 0 || a.fg.chroma_support > 1) return bad("a number 0..1");
-    } else if (s == "--no-hold") {
-        a.hold = false;
-    } else if (s == "--no-fill") {
-        a.fg.fill_holes = false;
     } else if (s == "--two-pass") {
         long long k = 0;
-        if (!value(v)) return need();
         if (!parse_ll(v, k) || k < 0 || k > 8) return bad("a count 0..8");
         a.two_pass.passes = static_cast<int>(k);
     } else if (s == "--keep") {
-        if (!value(v)) return need();
         if (v == "largest")
             a.fg.keep = silo::keep_mode::largest;
         else if (v == "all")
@@ -216,7 +210,6 @@ inline int parse_segmentation_option(std::string_view tool, int argc, char** arg
         else
             return bad("largest or all");
     } else if (s == "--min-area") {
-        if (!value(v)) return need();
         if (!v.empty() && v.back() == '%') {
             if (!parse_float(v.substr(0, v.size() - 1), a.min_area_pct) || a.min_area_pct < 0 || a.min_area_pct > 100)
                 return bad("a pixel count or a percentage");
@@ -226,17 +219,44 @@ inline int parse_segmentation_option(std::string_view tool, int argc, char** arg
             a.fg.min_area = static_cast<int>(n);
         }
     } else if (s == "--start") {
-        if (!value(v)) return need();
         if (!parse_ll(v, a.start) || a.start < 0) return bad("a frame count >= 0");
     } else if (s == "--frames") {
-        if (!value(v)) return need();
         if (!parse_ll(v, a.frames) || a.frames < 1) return bad("a positive frame count");
     } else if (s == "--ffmpeg") {
-        if (!value(a.ffmpeg)) return need();
-    } else {
-        handled = false;
+        a.ffmpeg = v;
     }
-    return 0;
+    return {};
+}
+
+/// segmentation_help()'s options on a CLI11 command line (common/cli_options.hpp); after
+/// parsing, finish_segmentation_options().
+inline void add_segmentation_options(CLI::App& app, segmentation_options& a) {
+    for (const std::string_view name : segmentation_value_options) {
+        add_value(app, std::string(name), [name, &a](const std::string& v) {
+            std::string error = set_segmentation_value(name, v, a);
+            if (!error.empty()) throw usage_failure(std::move(error));
+        });
+    }
+    for (const std::string_view name : segmentation_flags)
+        add_flag(app, std::string(name), [name, &a] { set_segmentation_flag(name, a); });
+}
+
+/// The same for a hand-written argument loop (silo-track's, until it moves to CLI11): if argv[i]
+/// is one of segmentation_help()'s options, read it (and its value, advancing i) and set
+/// `handled`.  @return 0, or the exit code of a usage error (already printed)
+inline int parse_segmentation_option(std::string_view tool, int argc, char** argv, int& i, segmentation_options& a,
+                                     bool& handled) {
+    const std::string s = argv[i];
+    handled = true;
+    if (set_segmentation_flag(s, a)) return 0;
+    const auto& names = segmentation_value_options;
+    if (std::find(std::begin(names), std::end(names), s) == std::end(names)) {
+        handled = false;
+        return 0;
+    }
+    if (i + 1 >= argc) return usage_error(tool, "option " + s + " needs a value");
+    const std::string error = set_segmentation_value(s, argv[++i], a);
+    return error.empty() ? 0 : usage_error(tool, error);
 }
 
 /// After parsing: combine --plate-frames with --background, default the ffmpeg.  @return 0 or a usage error's code

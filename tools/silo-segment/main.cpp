@@ -7,13 +7,14 @@
 // INPUT is a folder or glob of images, a .y4m file ("-" for y4m on stdin) or
 // a video file (decoded through ffmpeg).  See print_help() for the options.
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 #include "common/segmentation_pipeline.hpp"
 
 #include "silo/io/image_io.hpp"
 
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -60,38 +61,26 @@ struct args {
     silo::cli::segmentation_options seg;
 };
 
-int parse_args(int argc, char** argv, args& a) {
-    for (int i = 1; i < argc; ++i) {
-        const std::string s = argv[i];
-        bool handled = false;
-        if (int rc = silo::cli::parse_segmentation_option(tool, argc, argv, i, a.seg, handled)) return rc;
-        if (handled) continue;
-        auto value = [&](std::string& v) -> bool {
-            if (i + 1 >= argc) return false;
-            v = argv[++i];
-            return true;
-        };
-        auto need = [&]() -> int { return silo::cli::usage_error(tool, "option " + s + " needs a value"); };
-        if (s == "-o" || s == "--output") {
-            if (!value(a.output)) return need();
-        } else if (s == "--prefix") {
-            if (!value(a.prefix)) return need();
-            if (a.prefix.find('/') != std::string::npos) return silo::cli::usage_error(tool, "--prefix must not contain '/'");
-        } else if (s == "--stats") {
-            a.stats = true;
-        } else if (s == "-q" || s == "--quiet") {
-            a.quiet = true;
-        } else if (s != "-" && !s.empty() && s[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + s + "'");
-        } else if (a.input.empty()) {
-            a.input = s;
-        } else {
-            return silo::cli::usage_error(tool, "more than one INPUT ('" + a.input + "' and '" + s + "')");
-        }
-    }
-    if (a.input.empty()) return silo::cli::usage_error(tool, "missing INPUT (a folder, glob, .y4m, '-' or video file)");
+/// @return nothing to go on, or the exit code (the help or a usage error printed)
+std::optional<int> parse_args(int argc, char** argv, args& a) {
+    silo::cli::tool_app app;
+    silo::cli::add_segmentation_options(app, a.seg);
+    silo::cli::add_string(app, "-o,--output", a.output);
+    silo::cli::add_value(app, "--prefix", [&a](const std::string& v) {
+        if (v.find('/') != std::string::npos) throw silo::cli::usage_failure("--prefix must not contain '/'");
+        a.prefix = v;
+    });
+    silo::cli::add_flag(app, "--stats", a.stats);
+    silo::cli::add_flag(app, "-q,--quiet", a.quiet);
+    std::vector<std::string> inputs;
+    if (auto rc = silo::cli::parse(app, tool, argc, argv, print_help, &inputs)) return rc;
+    if (inputs.size() > 1)
+        return silo::cli::usage_error(tool, "more than one INPUT ('" + inputs[0] + "' and '" + inputs[1] + "')");
+    if (inputs.empty()) return silo::cli::usage_error(tool, "missing INPUT (a folder, glob, .y4m, '-' or video file)");
+    a.input = inputs[0];
     if (a.output.empty()) return silo::cli::usage_error(tool, "missing -o DIR (where the masks go)");
-    return silo::cli::finish_segmentation_options(tool, a.seg);
+    if (int rc = silo::cli::finish_segmentation_options(tool, a.seg)) return rc;
+    return std::nullopt;
 }
 
 std::string mask_name(const std::string& prefix, std::int64_t number) {
@@ -170,16 +159,11 @@ int run(const args& a) {
 } // namespace
 
 int main(int argc, char** argv) {
-    for (int i = 1; i < argc; ++i)
-        if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
-            print_help();
-            return 0;
-        }
     if (argc < 2) {
         print_help();
         return 2;
     }
     args a;
-    if (int rc = parse_args(argc, argv, a)) return rc;
+    if (auto rc = parse_args(argc, argv, a)) return *rc;
     return run(a);
 }
