@@ -16,6 +16,7 @@
 // "points mean" row); without --mirror or --as-labelled the mirror image is
 // kept by silo-eval's own rule (smaller pooled sum of squares).
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/io/points_json.hpp"
 #include "silo/io/label_changes.hpp"
@@ -78,36 +79,23 @@ int main(int argc, char** argv) {
     std::vector<std::string> files;
     bool json = false, as_labelled = false, mirror = false;
     silo::io::points_rms_options opt;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
-            print_help();
-            return 0;
-        }
-        if (a == "--json") {
-            json = true;
-        } else if (a == "--as-labelled") {
-            as_labelled = true;
-        } else if (a == "--mirror") {
-            mirror = true;
-        } else if (a == "--root-depth") {
-            opt.root_depth = true;
-        } else if (a == "--unbiased") {
-            opt.unbiased = true;
-        } else if (a == "--frames") {
-            if (i + 1 >= argc) return silo::cli::usage_error(tool, "--frames needs A:B");
-            const std::string r = argv[++i];
+    silo::cli::tool_app app;
+    silo::cli::add_flag(app, "--json", json);
+    silo::cli::add_flag(app, "--as-labelled", as_labelled);
+    silo::cli::add_flag(app, "--mirror", mirror);
+    silo::cli::add_flag(app, "--root-depth", opt.root_depth);
+    silo::cli::add_flag(app, "--unbiased", opt.unbiased);
+    silo::cli::add_value(
+        app, "--frames",
+        [&opt](const std::string& r) {
             const auto c = r.find(':');
             bool good = c != std::string::npos;
             if (good && c > 0) good = parse_long(r.substr(0, c), opt.first);
             if (good && c + 1 < r.size()) good = parse_long(r.substr(c + 1), opt.last);
-            if (!good) return silo::cli::usage_error(tool, "--frames needs A:B, e.g. 0:100");
-        } else if (!a.empty() && a[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
-        } else {
-            files.push_back(a);
-        }
-    }
+            if (!good) throw silo::cli::usage_failure("--frames needs A:B, e.g. 0:100");
+        },
+        "--frames needs A:B");
+    if (auto rc = silo::cli::parse(app, tool, argc, argv, print_help, &files)) return *rc;
     if (files.size() != 2) return silo::cli::usage_error(tool, "expected TRACKED.json and TRUTH.json");
     if (mirror && as_labelled) return silo::cli::usage_error(tool, "--mirror and --as-labelled exclude each other");
     opt.labelling = mirror        ? silo::io::points_labelling::mirror
