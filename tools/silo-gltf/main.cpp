@@ -12,6 +12,7 @@
 // Exit status: 0 written, 1 the input could not be read or the output not
 // written (nothing is left behind), 2 bad usage.
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/io/gltf_export.hpp"
 #include "silo/io/mocap_file.hpp"
@@ -26,6 +27,7 @@
 #include <filesystem>
 #include <string>
 #include <system_error>
+#include <vector>
 
 namespace {
 
@@ -140,45 +142,28 @@ int main(int argc, char** argv) {
     bool gltf = false, quiet = false, mesh = true, fps_given = false;
     silo::io::motion_gltf_options o;
     double fps = 120;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const bool takes_value =
-            a == "-o" || a == "--output" || a == "--asf" || a == "--every" || a == "--scale" || a == "--fps" ||
-            a == "--bvh";
-        if (takes_value && i + 1 >= argc) return silo::cli::usage_error(tool, "option " + a + " needs a value");
-        if (a == "-h" || a == "--help") {
-            print_help();
-            return 0;
-        } else if (a == "-o" || a == "--output") {
-            out = argv[++i];
-        } else if (a == "--asf") {
-            asf = argv[++i];
-        } else if (a == "--every") {
-            if (!parse_count(argv[++i], o.every))
-                return silo::cli::usage_error(tool, "--every needs a whole number >= 1, not '" + std::string(argv[i]) + "'");
-        } else if (a == "--scale") {
-            if (!parse_positive(argv[++i], o.scale))
-                return silo::cli::usage_error(tool, "--scale needs a positive number, not '" + std::string(argv[i]) + "'");
-        } else if (a == "--fps") {
-            if (!parse_positive(argv[++i], fps))
-                return silo::cli::usage_error(tool, "--fps needs a positive number, not '" + std::string(argv[i]) + "'");
-            fps_given = true;
-        } else if (a == "--bvh") {
-            bvh_out = argv[++i];
-        } else if (a == "--gltf") {
-            gltf = true;
-        } else if (a == "--no-mesh") {
-            mesh = false;
-        } else if (a == "--quiet" || a == "-q") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            return silo::cli::usage_error(tool, "more than one input file ('" + input + "' and '" + a + "')");
-        }
-    }
+    silo::cli::tool_app app;
+    silo::cli::add_string(app, "-o,--output", out);
+    silo::cli::add_string(app, "--asf", asf);
+    silo::cli::add_value(app, "--every", [&o](const std::string& v) {
+        if (!parse_count(v, o.every)) throw silo::cli::usage_failure("--every needs a whole number >= 1, not '" + v + "'");
+    });
+    silo::cli::add_value(app, "--scale", [&o](const std::string& v) {
+        if (!parse_positive(v, o.scale)) throw silo::cli::usage_failure("--scale needs a positive number, not '" + v + "'");
+    });
+    silo::cli::add_value(app, "--fps", [&](const std::string& v) {
+        if (!parse_positive(v, fps)) throw silo::cli::usage_failure("--fps needs a positive number, not '" + v + "'");
+        fps_given = true;
+    });
+    silo::cli::add_string(app, "--bvh", bvh_out);
+    silo::cli::add_flag(app, "--gltf", gltf);
+    silo::cli::add_flag(app, "--no-mesh", mesh, false);
+    silo::cli::add_flag(app, "-q,--quiet", quiet);
+    std::vector<std::string> inputs;
+    if (auto rc = silo::cli::parse(app, tool, argc, argv, print_help, &inputs)) return *rc;
+    if (inputs.size() > 1)
+        return silo::cli::usage_error(tool, "more than one input file ('" + inputs[0] + "' and '" + inputs[1] + "')");
+    if (!inputs.empty()) input = inputs[0];
     if (input.empty()) return silo::cli::usage_error(tool, "missing input MOCAP file or poses.csv");
     const bool track = ends_with_nocase(input, ".csv");
     if (!track && !bvh_out.empty())
