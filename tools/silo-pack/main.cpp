@@ -4,6 +4,7 @@
 //   silo-pack MOCAP... -o LIB.silo [options]
 //   silo-pack --inspect LIB.silo
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/io/library_builder.hpp"
 #include "silo/io/mocap_file.hpp"
@@ -16,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -116,61 +118,22 @@ int main(int argc, char** argv) {
     std::string out, inspect_path;
     bool quiet = false, motion_stats = false;
     silo::io::library_build_options o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&](const char* what) -> const char* {
-            if (i + 1 >= argc) return nullptr;
-            (void)what;
-            return argv[++i];
-        };
-        auto number = [&](double& dst) -> bool {
-            const char* v = value(a.c_str());
-            if (!v) return false;
-            char* end = nullptr;
-            dst = std::strtod(v, &end);
-            return end && *end == '\0' && std::isfinite(dst);
-        };
-        if (a == "-h" || a == "--help") {
-            print_help();
-            return 0;
-        } else if (a == "--inspect") {
-            const char* v = value("file");
-            if (!v) return silo::cli::usage_error(tool, "--inspect needs LIB.silo");
-            inspect_path = v;
-        } else if (a == "-o" || a == "--output") {
-            const char* v = value("file");
-            if (!v) return silo::cli::usage_error(tool, "-o needs LIB.silo");
-            out = v;
-        } else if (a == "--threshold") {
-            double mm;
-            if (!number(mm) || mm < 0) return silo::cli::usage_error(tool, "--threshold needs millimetres >= 0");
-            o.prune_threshold_m = mm / 1000.0;
-        } else if (a == "--azimuths") {
-            double n;
-            if (!number(n) || n < 1 || n > 3600 || n != std::floor(n)) return silo::cli::usage_error(tool, "--azimuths needs 1..3600");
-            o.azimuth_count = int(n);
-        } else if (a == "--height") {
-            double h;
-            if (!number(h) || h < 16 || h > 2048) return silo::cli::usage_error(tool, "--height needs 16..2048 pixels");
-            o.render_height_px = h;
-        } else if (a == "--neighbours") {
-            double n;
-            if (!number(n) || n < 0 || n > silo::pose_neighbours_capacity || n != std::floor(n))
-                return silo::cli::usage_error(tool, "--neighbours needs 0..256");
-            o.neighbours = unsigned(n);
-        } else if (a == "--neighbour-threshold") {
-            double mm;
-            if (!number(mm) || mm < 0 || mm > 10000) return silo::cli::usage_error(tool, "--neighbour-threshold needs 0..10000 mm");
-            o.neighbour_threshold_m = mm / 1000.0;
-        } else if (a == "--threads") {
-            double n;
-            if (!number(n) || n < 0 || n > 1024) return silo::cli::usage_error(tool, "--threads needs 0..1024");
-            o.threads = unsigned(n);
-        } else if (a == "--elevations") {
-            const char* v = value("list");
-            if (!v) return silo::cli::usage_error(tool, "--elevations needs a list, e.g. 0,15");
+    namespace cl = silo::cli;
+    constexpr double any = std::numeric_limits<double>::max();
+    cl::tool_app app;
+    cl::add_string(app, "--inspect", inspect_path, "--inspect needs LIB.silo");
+    cl::add_string(app, "-o,--output", out, "-o needs LIB.silo");
+    cl::add_number(app, "--threshold", 0, any, "--threshold needs millimetres >= 0", [&o](double mm) { o.prune_threshold_m = mm / 1000.0; });
+    cl::add_number(app, "--azimuths", o.azimuth_count, 1, 3600, "--azimuths needs 1..3600");
+    cl::add_number(app, "--height", o.render_height_px, 16, 2048, "--height needs 16..2048 pixels");
+    cl::add_number(app, "--neighbours", o.neighbours, 0, silo::pose_neighbours_capacity, "--neighbours needs 0..256");
+    cl::add_number(app, "--neighbour-threshold", 0, 10000, "--neighbour-threshold needs 0..10000 mm",
+                   [&o](double mm) { o.neighbour_threshold_m = mm / 1000.0; });
+    cl::add_number(app, "--threads", o.threads, 0, 1024, "--threads needs 0..1024");
+    cl::add_value(
+        app, "--elevations",
+        [&o](const std::string& list) {
             o.elevations_deg.clear();
-            std::string list = v;
             std::size_t pos = 0;
             while (pos <= list.size()) {
                 const std::size_t comma = list.find(',', pos);
@@ -178,32 +141,27 @@ int main(int argc, char** argv) {
                 char* end = nullptr;
                 const double e = std::strtod(item.c_str(), &end);
                 if (item.empty() || !end || *end != '\0' || !(e >= -89 && e <= 89))
-                    return silo::cli::usage_error(tool, "--elevations: '" + item + "' is not an angle in -89..89");
+                    throw cl::usage_failure("--elevations: '" + item + "' is not an angle in -89..89");
                 o.elevations_deg.push_back(e);
                 if (comma == std::string::npos) break;
                 pos = comma + 1;
             }
-        } else if (a == "--shape") {
-            const char* v = value("shape");
-            const std::string sh = v ? v : "";
+        },
+        "--elevations needs a list, e.g. 0,15");
+    const std::string shape_needs = "--shape needs normal, thin or heavy";
+    cl::add_value(
+        app, "--shape",
+        [&](const std::string& sh) {
             if (sh == "normal") o.shape = silo::body_shape::normal;
             else if (sh == "thin") o.shape = silo::body_shape::thin;
             else if (sh == "heavy") o.shape = silo::body_shape::heavy;
-            else return silo::cli::usage_error(tool, "--shape needs normal, thin or heavy");
-        } else if (a == "--asf") {
-            const char* v = value("file");
-            if (!v) return silo::cli::usage_error(tool, "--asf needs SKEL.asf");
-            o.asf_path = v;
-        } else if (a == "--quiet" || a == "-q") {
-            quiet = true;
-        } else if (a == "--motion-stats") {
-            motion_stats = true;
-        } else if (!a.empty() && a[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
-        } else {
-            inputs.push_back(a);
-        }
-    }
+            else throw cl::usage_failure(shape_needs);
+        },
+        shape_needs);
+    cl::add_string(app, "--asf", o.asf_path, "--asf needs SKEL.asf");
+    cl::add_flag(app, "-q,--quiet", quiet);
+    cl::add_flag(app, "--motion-stats", motion_stats);
+    if (auto rc = cl::parse(app, tool, argc, argv, print_help, &inputs)) return *rc;
     if (!inspect_path.empty()) {
         if (!inputs.empty() || !out.empty()) return silo::cli::usage_error(tool, "--inspect takes only LIB.silo");
         return inspect(inspect_path);
