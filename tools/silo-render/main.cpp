@@ -21,6 +21,7 @@
 // four, truth.json also holds "body" (the proportions, readable by --body) and
 // "render" (the options); without them every output file is as before.
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/body/body_model.hpp"
 #include "silo/body/body_shapes.hpp"
@@ -125,91 +126,69 @@ int main(int argc, char** argv) {
     long every = 4, start = 0, frames = -1, seed = 1, sheet = 0;
     bool quiet = false, in_place = false;
     silo::body_shape shape = silo::body_shape::normal;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-        auto num = [&](double& d, double lo, double hi) {
-            const char* v = need();
-            if (!v) return false;
-            char* e = nullptr;
-            d = std::strtod(v, &e);
-            return e && !*e && d >= lo && d <= hi;
-        };
-        auto inum = [&](long& d, long lo, long hi) {
-            double x;
-            if (!num(x, double(lo), double(hi)) || x != std::floor(x)) return false;
-            d = long(x);
-            return true;
-        };
-        if (a == "-h" || a == "--help") {
-            print_help();
-            return 0;
-        } else if (a == "-o" || a == "--output") {
-            const char* v = need();
-            if (!v) return silo::cli::usage_error(tool, "-o needs DIR");
-            out_dir = v;
-        } else if (a == "--azimuth") {
-            if (!num(azimuth_deg, -3600, 3600)) return silo::cli::usage_error(tool, "--azimuth needs degrees");
-        } else if (a == "--elevation") {
-            if (!num(elevation_deg, -89, 89)) return silo::cli::usage_error(tool, "--elevation needs degrees in -89..89");
-        } else if (a == "--figure-height") {
-            if (!num(figure_h, 8, 4096)) return silo::cli::usage_error(tool, "--figure-height needs 8..4096 pixels");
-        } else if (a == "--size") {
-            const char* v = need();
-            if (!v || !parse_size(v, width, height)) return silo::cli::usage_error(tool, "--size needs WxH, e.g. 320x240");
-        } else if (a == "--every") {
-            if (!inum(every, 1, 1000)) return silo::cli::usage_error(tool, "--every needs 1..1000");
-        } else if (a == "--start") {
-            if (!inum(start, 0, 100000000)) return silo::cli::usage_error(tool, "--start needs a frame >= 0");
-        } else if (a == "--frames") {
-            if (!inum(frames, 1, 100000000)) return silo::cli::usage_error(tool, "--frames needs N >= 1");
-        } else if (a == "--noise") {
-            if (!num(noise, 0, 1)) return silo::cli::usage_error(tool, "--noise needs a probability 0..1");
-        } else if (a == "--sheet") {
-            if (!inum(sheet, 1, 360)) return silo::cli::usage_error(tool, "--sheet needs 1..360 views");
-        } else if (a == "--seed") {
-            if (!inum(seed, 0, 1L << 40)) return silo::cli::usage_error(tool, "--seed needs an integer");
-        } else if (a == "--shape") {
-            const char* v = need();
-            const std::string s = v ? v : "";
+    namespace cl = silo::cli;
+    cl::tool_app app;
+    cl::add_string(app, "-o,--output", out_dir, "-o needs DIR");
+    cl::add_number(app, "--azimuth", azimuth_deg, -3600, 3600, "--azimuth needs degrees");
+    cl::add_number(app, "--elevation", elevation_deg, -89, 89, "--elevation needs degrees in -89..89");
+    cl::add_number(app, "--figure-height", figure_h, 8, 4096, "--figure-height needs 8..4096 pixels");
+    const std::string size_needs = "--size needs WxH, e.g. 320x240";
+    cl::add_value(
+        app, "--size",
+        [&](const std::string& v) {
+            if (!parse_size(v, width, height)) throw cl::usage_failure(size_needs);
+        },
+        size_needs);
+    cl::add_number(app, "--every", every, 1, 1000, "--every needs 1..1000");
+    cl::add_number(app, "--start", start, 0, 100000000, "--start needs a frame >= 0");
+    cl::add_number(app, "--frames", frames, 1, 100000000, "--frames needs N >= 1");
+    cl::add_number(app, "--noise", noise, 0, 1, "--noise needs a probability 0..1");
+    cl::add_number(app, "--sheet", sheet, 1, 360, "--sheet needs 1..360 views");
+    cl::add_number(app, "--seed", seed, 0, double(1L << 40), "--seed needs an integer");
+    const std::string shape_needs = "--shape needs normal, thin or heavy";
+    cl::add_value(
+        app, "--shape",
+        [&](const std::string& s) {
             if (s == "normal") shape = silo::body_shape::normal;
             else if (s == "thin") shape = silo::body_shape::thin;
             else if (s == "heavy") shape = silo::body_shape::heavy;
-            else return silo::cli::usage_error(tool, "--shape needs normal, thin or heavy");
-        } else if (a == "--body") {
-            const char* v = need();
-            if (!v || !*v) return silo::cli::usage_error(tool, "--body needs FILE.json, random:SEED, mocap or standard");
+            else throw cl::usage_failure(shape_needs);
+        },
+        shape_needs);
+    const std::string body_needs = "--body needs FILE.json, random:SEED, mocap or standard";
+    cl::add_value(
+        app, "--body",
+        [&](const std::string& v) {
+            if (v.empty()) throw cl::usage_failure(body_needs);
             body_spec = v;
             foreign = true;
-        } else if (a == "--parts") {
-            const char* v = need();
-            const std::string s = v ? v : "";
+        },
+        body_needs);
+    const std::string parts_needs = "--parts needs ellipsoid or capsule";
+    cl::add_value(
+        app, "--parts",
+        [&](const std::string& s) {
             if (s == "ellipsoid") profile = silo::part_profile::extrusion;
             else if (s == "capsule") profile = silo::part_profile::capsule;
-            else return silo::cli::usage_error(tool, "--parts needs ellipsoid or capsule");
+            else throw cl::usage_failure(parts_needs);
             foreign = true;
-        } else if (a == "--girth") {
-            if (!num(girth, 0.2, 4)) return silo::cli::usage_error(tool, "--girth needs a factor 0.2..4");
-            foreign = true;
-        } else if (a == "--dilate") {
-            if (!num(dilate_px, 0, 100)) return silo::cli::usage_error(tool, "--dilate needs 0..100 pixels");
-            foreign = true;
-        } else if (a == "--asf") {
-            const char* v = need();
-            if (!v) return silo::cli::usage_error(tool, "--asf needs SKEL.asf");
-            asf = v;
-        } else if (a == "--quiet" || a == "-q") {
-            quiet = true;
-        } else if (a == "--in-place") {
-            in_place = true;
-        } else if (!a.empty() && a[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + a + "'");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            return silo::cli::usage_error(tool, "more than one input file");
-        }
-    }
+        },
+        parts_needs);
+    cl::add_number(app, "--girth", 0.2, 4, "--girth needs a factor 0.2..4", [&](double x) {
+        girth = x;
+        foreign = true;
+    });
+    cl::add_number(app, "--dilate", 0, 100, "--dilate needs 0..100 pixels", [&](double x) {
+        dilate_px = x;
+        foreign = true;
+    });
+    cl::add_string(app, "--asf", asf, "--asf needs SKEL.asf");
+    cl::add_flag(app, "-q,--quiet", quiet);
+    cl::add_flag(app, "--in-place", in_place);
+    std::vector<std::string> inputs;
+    if (auto rc = cl::parse(app, tool, argc, argv, print_help, &inputs)) return *rc;
+    if (inputs.size() > 1) return cl::usage_error(tool, "more than one input file");
+    if (!inputs.empty()) input = inputs[0];
     if (input.empty()) return silo::cli::usage_error(tool, "missing MOCAP input");
     if (out_dir.empty()) return silo::cli::usage_error(tool, "missing -o DIR");
 
