@@ -15,6 +15,7 @@
 // schedule as JSON.  Output: C420jpeg (limited range, as ffmpeg writes), F25:1 unless --fps.
 // The bytes depend only on the options (the seed included), never on the machine.
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -283,47 +284,24 @@ int main(int argc, char** argv) {
     int w = 320, h = 240, fps = 25;
     double sigma = 2.5;
     bool describe = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-        auto number = [&](double lo, double hi, double& out) {
-            const char* v = need();
-            char* e = nullptr;
-            out = v ? std::strtod(v, &e) : -1;
-            return v && e && !*e && out >= lo && out <= hi;
-        };
-        double x = 0;
-        if (a == "-h" || a == "--help") {
-            print_help();
-            return 0;
-        } else if (a == "--frames") {
-            if (!number(1, 1e10, x) || x != std::floor(x)) return silo::cli::usage_error(tool, "--frames needs a whole number >= 1");
-            frames = static_cast<long long>(x);
-        } else if (a == "--seconds") {
-            if (!number(1e-3, 1e9, x)) return silo::cli::usage_error(tool, "--seconds needs a positive number");
-            seconds = x;
-        } else if (a == "--minutes") {
-            if (!number(1e-5, 1e7, x)) return silo::cli::usage_error(tool, "--minutes needs a positive number");
-            seconds = 60 * x;
-        } else if (a == "--seed") {
-            if (!number(0, 4e9, x) || x != std::floor(x)) return silo::cli::usage_error(tool, "--seed needs a whole number 0..4e9");
-            seed = static_cast<std::uint64_t>(x);
-        } else if (a == "--fps") {
-            if (!number(1, 240, x) || x != std::floor(x)) return silo::cli::usage_error(tool, "--fps needs a whole number 1..240");
-            fps = int(x);
-        } else if (a == "--noise") {
-            if (!number(0, 40, x)) return silo::cli::usage_error(tool, "--noise needs 0..40");
-            sigma = x;
-        } else if (a == "--size") {
-            const char* v = need();
-            if (!v || std::sscanf(v, "%dx%d", &w, &h) != 2 || w < 32 || h < 32 || w > 4096 || h > 4096 || w % 2 || h % 2)
-                return silo::cli::usage_error(tool, "--size needs WxH, even, 32..4096");
-        } else if (a == "--describe") {
-            describe = true;
-        } else {
-            return silo::cli::usage_error(tool, "unknown argument " + a);
-        }
-    }
+    namespace cl = silo::cli;
+    cl::tool_app app;
+    cl::add_number(app, "--frames", frames, 1, 1e10, "--frames needs a whole number >= 1");
+    cl::add_number(app, "--seconds", seconds, 1e-3, 1e9, "--seconds needs a positive number");
+    cl::add_number(app, "--minutes", 1e-5, 1e7, "--minutes needs a positive number", [&](double x) { seconds = 60 * x; });
+    cl::add_number(app, "--seed", seed, 0, 4e9, "--seed needs a whole number 0..4e9");
+    cl::add_number(app, "--fps", fps, 1, 240, "--fps needs a whole number 1..240");
+    cl::add_number(app, "--noise", sigma, 0, 40, "--noise needs 0..40");
+    const std::string size_needs = "--size needs WxH, even, 32..4096";
+    cl::add_value(
+        app, "--size",
+        [&](const std::string& v) {
+            if (std::sscanf(v.c_str(), "%dx%d", &w, &h) != 2 || w < 32 || h < 32 || w > 4096 || h > 4096 || w % 2 || h % 2)
+                throw cl::usage_failure(size_needs);
+        },
+        size_needs);
+    cl::add_flag(app, "--describe", describe);
+    if (auto rc = cl::parse(app, tool, argc, argv, print_help, nullptr, "unknown argument")) return *rc;
     if (frames < 0) frames = static_cast<long long>(std::llround((seconds > 0 ? seconds : 60.0) * fps));
 
     if (describe) {
