@@ -14,6 +14,7 @@
 // then the error (frame number and byte offset) goes to stderr and the exit status is 1.
 // Every line is flushed as it is printed (tests/tools/silo_stream_soak_test.cpp).
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/body/pose_parameters.hpp"
 #include "silo/io/frame_source.hpp"
@@ -64,36 +65,17 @@ int main(int argc, char** argv) {
     silo::frame_tracker_options fo;
     double delay_s = 0.5;
     bool storage_only = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto need = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-        if (a == "-h" || a == "--help") {
-            print_help();
-            return 0;
-        } else if (a == "-l" || a == "--library") {
-            const char* v = need();
-            if (!v) return silo::cli::usage_error(tool, "-l needs LIB.silo");
-            lib_path = v;
-        } else if (a == "--delay") {
-            const char* v = need();
-            char* e = nullptr;
-            delay_s = v ? std::strtod(v, &e) : -1;
-            if (!v || !e || *e || delay_s < 0 || delay_s > 60) return silo::cli::usage_error(tool, "--delay needs seconds (0..60)");
-        } else if (a == "--hits") {
-            const char* v = need();
-            const long k = v ? std::strtol(v, nullptr, 10) : 0;
-            if (k < 1 || k > 64) return silo::cli::usage_error(tool, "--hits needs 1..64");
-            fo.track.lookup.hits = fo.track.lookup.min_hits = std::size_t(k);
-        } else if (a == "--second-order") {
-            fo.track.second_order = true;
-        } else if (a == "--no-smooth") {
-            fo.smooth = false;
-        } else if (a == "--storage") {
-            storage_only = true;
-        } else {
-            return silo::cli::usage_error(tool, "unknown argument " + a);
-        }
-    }
+    namespace cl = silo::cli;
+    cl::tool_app app;
+    cl::add_string(app, "-l,--library", lib_path, "-l needs LIB.silo");
+    cl::add_number(app, "--delay", delay_s, 0, 60, "--delay needs seconds (0..60)");
+    std::size_t hits = 0; // 0: frame_tracker's default
+    cl::add_number(app, "--hits", hits, 1, 64, "--hits needs 1..64");
+    cl::add_flag(app, "--second-order", fo.track.second_order);
+    cl::add_flag(app, "--no-smooth", fo.smooth, false);
+    cl::add_flag(app, "--storage", storage_only);
+    if (auto rc = cl::parse(app, tool, argc, argv, print_help, nullptr, "unknown argument")) return *rc;
+    if (hits > 0) fo.track.lookup.hits = fo.track.lookup.min_hits = hits;
     if (lib_path.empty()) return silo::cli::usage_error(tool, "missing -l LIB.silo");
 
     silo::io::mapped_file mf;
