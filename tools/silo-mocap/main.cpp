@@ -10,6 +10,7 @@
 // FILE is a BVH file or a CMU AMC file (its ASF skeleton is found beside it,
 // or given with --asf).
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/io/body_json.hpp"
 #include "silo/io/mocap_file.hpp"
@@ -19,6 +20,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,8 @@
 namespace {
 
 constexpr const char* tool = "silo-mocap";
+
+} // namespace
 
 void print_help() {
     std::printf(
@@ -61,33 +65,27 @@ void print_help() {
         "  silo-mocap retarget-report ../shared/data/mocap data/mocap data/eval/mocap -o roundtrip.md\n");
 }
 
+namespace {
+
 struct common_args {
     std::string file, asf, out;
     bool json = false;
 };
 
-// Parses FILE [--asf X] [-o X] [--json]; returns 0 on success or an exit code.
-int parse_common(int argc, char** argv, common_args& a) {
-    for (int i = 2; i < argc; ++i) {
-        const std::string s = argv[i];
-        if ((s == "--asf" || s == "-o" || s == "--output") && i + 1 >= argc)
-            return silo::cli::usage_error(tool, "option " + s + " needs a value");
-        if (s == "--asf") {
-            a.asf = argv[++i];
-        } else if (s == "-o" || s == "--output") {
-            a.out = argv[++i];
-        } else if (s == "--json") {
-            a.json = true;
-        } else if (!s.empty() && s[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + s + "'");
-        } else if (a.file.empty()) {
-            a.file = s;
-        } else {
-            return silo::cli::usage_error(tool, "more than one input file ('" + a.file + "' and '" + s + "')");
-        }
-    }
-    if (a.file.empty()) return silo::cli::usage_error(tool, "missing input FILE");
-    return 0;
+// Parses FILE [--asf X] [-o X] [--json] after the command name (argv[1]).
+// @return nothing to go on, or the exit code (the help or a usage error printed)
+std::optional<int> parse_common(int argc, char** argv, common_args& a) {
+    silo::cli::tool_app app;
+    silo::cli::add_string(app, "--asf", a.asf);
+    silo::cli::add_string(app, "-o,--output", a.out);
+    silo::cli::add_flag(app, "--json", a.json);
+    std::vector<std::string> files;
+    if (auto rc = silo::cli::parse(app, tool, argc - 1, argv + 1, print_help, &files)) return rc;
+    if (files.size() > 1)
+        return silo::cli::usage_error(tool, "more than one input file ('" + files[0] + "' and '" + files[1] + "')");
+    if (files.empty()) return silo::cli::usage_error(tool, "missing input FILE");
+    a.file = files[0];
+    return std::nullopt;
 }
 
 int load(const common_args& a, silo::io::motion& m) {
@@ -103,7 +101,7 @@ int load(const common_args& a, silo::io::motion& m) {
 
 int cmd_info(int argc, char** argv) {
     common_args a;
-    if (int rc = parse_common(argc, argv, a)) return rc;
+    if (auto rc = parse_common(argc, argv, a)) return *rc;
     silo::io::motion m;
     if (int rc = load(a, m)) return rc;
     std::size_t end_sites = 0;
@@ -158,7 +156,7 @@ int cmd_info(int argc, char** argv) {
 
 int cmd_positions(int argc, char** argv) {
     common_args a;
-    if (int rc = parse_common(argc, argv, a)) return rc;
+    if (auto rc = parse_common(argc, argv, a)) return *rc;
     if (a.out.empty()) return silo::cli::usage_error(tool, "positions needs -o OUT.json");
     silo::io::motion m;
     if (int rc = load(a, m)) return rc;
@@ -215,7 +213,7 @@ int cmd_positions(int argc, char** argv) {
 
 int cmd_body(int argc, char** argv) {
     common_args a;
-    if (int rc = parse_common(argc, argv, a)) return rc;
+    if (auto rc = parse_common(argc, argv, a)) return *rc;
     silo::io::motion m;
     if (int rc = load(a, m)) return rc;
     silo::io::mocap_landmark_map map;

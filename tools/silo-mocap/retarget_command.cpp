@@ -22,6 +22,7 @@
 #include "retarget_report.hpp"
 
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/io/mocap_file.hpp"
 #include "silo/io/mocap_landmarks.hpp"
@@ -44,24 +45,16 @@ constexpr const char* tool = "silo-mocap";
 int run_retarget(int argc, char** argv) {
     std::string file, asf, out;
     bool fit = false;
-    for (int i = 2; i < argc; ++i) {
-        const std::string s = argv[i];
-        if ((s == "--asf" || s == "-o" || s == "--output") && i + 1 >= argc)
-            return silo::cli::usage_error(tool, "option " + s + " needs a value");
-        if (s == "--asf") {
-            asf = argv[++i];
-        } else if (s == "-o" || s == "--output") {
-            out = argv[++i];
-        } else if (s == "--fit") {
-            fit = true;
-        } else if (!s.empty() && s[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + s + "'");
-        } else if (file.empty()) {
-            file = s;
-        } else {
-            return silo::cli::usage_error(tool, "more than one input file ('" + file + "' and '" + s + "')");
-        }
-    }
+    silo::cli::tool_app app;
+    silo::cli::add_string(app, "--asf", asf);
+    silo::cli::add_string(app, "-o,--output", out);
+    silo::cli::add_flag(app, "--fit", fit);
+    std::vector<std::string> files;
+    // argv[1] is the command, read by main.cpp.
+    if (auto rc = silo::cli::parse(app, tool, argc - 1, argv + 1, print_help, &files)) return *rc;
+    if (files.size() > 1)
+        return silo::cli::usage_error(tool, "more than one input file ('" + files[0] + "' and '" + files[1] + "')");
+    if (!files.empty()) file = files[0];
     if (file.empty()) return silo::cli::usage_error(tool, "retarget: missing input FILE");
     if (out.empty()) return silo::cli::usage_error(tool, "retarget: missing -o OUT.csv");
 
@@ -110,27 +103,18 @@ int run_retarget_report(int argc, char** argv) {
     std::string out, csv_out;
     std::vector<silo::cli::named_glitch> named;
     std::string glitch_args; // as given, for the "Made by" line
-    for (int i = 2; i < argc; ++i) {
-        const std::string s = argv[i];
-        if (s == "-o" || s == "--output" || s == "--clamps-csv" || s == "--glitch") {
-            if (i + 1 >= argc) return silo::cli::usage_error(tool, "option " + s + " needs a value");
-            const std::string v = argv[++i];
-            if (s == "--glitch") {
-                silo::cli::named_glitch g;
-                if (!silo::cli::parse_glitch(v, g))
-                    return silo::cli::usage_error(tool, "--glitch '" + v + "': expected TRIAL or TRIAL:FIRST-LAST, e.g. "
-                                                        "asf-amc/60/60_10.amc:294-316");
-                named.push_back(g);
-                glitch_args += " --glitch " + v;
-            } else {
-                (s == "--clamps-csv" ? csv_out : out) = v;
-            }
-        } else if (!s.empty() && s[0] == '-') {
-            return silo::cli::usage_error(tool, "unknown option '" + s + "'");
-        } else {
-            inputs.push_back(s);
-        }
-    }
+    silo::cli::tool_app app;
+    silo::cli::add_string(app, "-o,--output", out);
+    silo::cli::add_string(app, "--clamps-csv", csv_out);
+    silo::cli::add_value(app, "--glitch", [&](const std::string& v) {
+        silo::cli::named_glitch g;
+        if (!silo::cli::parse_glitch(v, g))
+            throw silo::cli::usage_failure("--glitch '" + v + "': expected TRIAL or TRIAL:FIRST-LAST, e.g. "
+                                           "asf-amc/60/60_10.amc:294-316");
+        named.push_back(g);
+        glitch_args += " --glitch " + v;
+    });
+    if (auto rc = silo::cli::parse(app, tool, argc - 1, argv + 1, print_help, &inputs)) return *rc;
     if (inputs.empty()) return silo::cli::usage_error(tool, "retarget-report: missing MOCAP files or folders");
     if (out.empty()) return silo::cli::usage_error(tool, "retarget-report: missing -o REPORT.md");
 
