@@ -3,6 +3,7 @@
 
 #include "silo/body/body_model.hpp"
 #include "silo/body/points_of_interest.hpp"
+#include "silo/io/image_io.hpp"
 #include "silo/io/overlay.hpp"
 #include "silo/io/svg_plot.hpp"
 #include "silo/io/text_output.hpp"
@@ -49,6 +50,64 @@ bool measure_agreement(const clip_track& track, clip_agreement& out, const agree
         out.at_border[f] = border;
         out.summary.add(out.iou[f], out.tracked[f] != 0, border);
         if (visit && !visit(f, mask, fitted)) return false;
+    }
+    return true;
+}
+
+bool draw_agreement(const clip_track& track, const overlay_options& o, clip_agreement& out, pipeline_error& error) {
+    namespace fs = std::filesystem;
+    const std::size_t n = track.size();
+    const int width = track.width, height = track.height;
+    const fs::path dir(o.dir);
+    std::error_code ec;
+    for (const char* sub : {"overlays", "fitted"}) {
+        if (sub[0] == 'o' ? !o.overlays : !o.save_fitted) continue;
+        fs::create_directories(dir / sub, ec);
+        if (ec) return error.set("cannot create " + (dir / sub).string() + ": " + ec.message());
+    }
+    std::vector<silo::io::image8> sheet;
+    const std::size_t sheet_count = std::min<std::size_t>(n, 16);
+    silo::io::image8 img;
+    silo::io::frame fr;
+    std::string png, err;
+    auto draw = [&](std::size_t f, const std::vector<std::uint8_t>& observed, const std::vector<std::uint8_t>& fitted) {
+        if (o.save_fitted) {
+            char name[40];
+            std::snprintf(name, sizeof name, "fitted_%06lld.png", static_cast<long long>(track.frames[f].number));
+            if (!silo::io::encode_png(fitted.data(), width, height, 1, width, png) ||
+                !silo::io::write_file_atomic((dir / "fitted" / name).string(), png, err))
+                return error.set(err.empty() ? "cannot encode the fitted silhouette of frame " + std::to_string(f) : err);
+        }
+        if (!o.overlays) return true;
+        img.width = width;
+        img.height = height;
+        if (!o.frames) {
+            img.channels = 1;
+            img.pixels = observed;
+        } else {
+            bool got = false;
+            if (const auto r = o.frames->next(fr, got); !r) return error.set(r.description());
+            if (!got || fr.width != width || fr.height != height)
+                return error.set(o.input_name + " gave different frames on the second reading");
+            img.channels = 3;
+            img.pixels = fr.rgb;
+        }
+        silo::io::image8 ov;
+        silo::io::overlay_style style;
+        style.silhouette = style.skeleton = track.tracked(f); // nothing drawn where nothing was tracked
+        if (!silo::io::render_pose_overlay(img, track.body, track.poses[f], ov, err, style)) return error.set(err);
+        char name[64];
+        std::snprintf(name, sizeof name, "overlay_%05zu.png", f);
+        if (!silo::io::write_png_file((dir / "overlays" / name).string(), ov, err)) return error.set(err);
+        if (sheet_count && (f * sheet_count) / n != ((f + 1) * sheet_count) / n) sheet.push_back(std::move(ov));
+        if (o.progress) o.progress(f + 1, n);
+        return true;
+    };
+    if (!measure_agreement(track, out, draw)) return false;
+    if (o.overlays && !sheet.empty()) {
+        silo::io::image8 contact;
+        if (!silo::io::make_contact_sheet(sheet, contact, err) || !silo::io::write_png_file((dir / "overlays.png").string(), contact, err))
+            return error.set(err);
     }
     return true;
 }
@@ -167,6 +226,21 @@ bool write_energy_svg(const clip_track& track, const clip_agreement& agreement, 
     silo::io::plot_options po;
     po.title = title;
     return silo::io::write_plot_svg(path, series, error, po);
+}
+
+report_context report_context_for(const clip_input& in, const std::string& library_path, const silo::pose_library_view& lib) {
+    report_context c;
+    c.input = in.name();
+    c.library = library_path;
+    c.input_kind = to_string(in.kind());
+    const bool masks = in.kind() == input_kind::masks;
+    const segmentation_pipeline& seg = in.segmentation();
+    c.background = masks ? "none" : seg.mode_name();
+    c.library_views = lib.views().size();
+    c.library_neighbours = lib.neighbours().max_neighbours();
+    c.seconds_segment_decode = masks ? 0.0 : seg.timings().decode;
+    c.seconds_segment = masks ? 0.0 : seg.timings().segment + seg.timings().model;
+    return c;
 }
 
 double tracking_fps(const clip_track& track) {

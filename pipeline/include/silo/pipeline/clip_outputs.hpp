@@ -11,8 +11,12 @@
 // takes the track to them.  Allocates (the pipeline layer).
 #pragma once
 
+#include "silo/pipeline/clip_input.hpp"
 #include "silo/pipeline/clip_tracker.hpp"
+#include "silo/pipeline/stage_messages.hpp"
 #include "silo/pipeline/world_stage.hpp"
+
+#include "silo/io/frame_source.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -41,6 +45,20 @@ using agreement_visitor = std::function<bool(std::size_t frame, const std::vecto
 /// Render every frame's fitted silhouette and compare it with the mask the tracker saw.
 /// False only when `visit` stopped it.
 bool measure_agreement(const clip_track& track, clip_agreement& out, const agreement_visitor& visit = {});
+
+/// What draw_agreement writes besides measuring.
+struct overlay_options {
+    std::string dir;                          ///< OUTDIR: overlays/overlay_NNNNN.png, overlays.png, fitted/
+    bool overlays = true;                     ///< the fitted silhouette and skeleton over every frame
+    bool save_fitted = false;                 ///< fitted/fitted_NNNNNN.png (by the source's frame number)
+    silo::io::frame_source* frames = nullptr; ///< the input read again, to draw over its colour frames; null: the masks
+    std::string input_name;                   ///< for the message when `frames` differs the second time
+    std::function<void(std::size_t done, std::size_t total)> progress; ///< unset: silent
+};
+
+/// measure_agreement, and the overlays (a contact sheet of 16 of them too) and fitted silhouettes
+/// written as it goes.  Nothing is drawn where nothing was tracked.
+bool draw_agreement(const clip_track& track, const overlay_options& options, clip_agreement& out, pipeline_error& error);
 
 /// The clip on the floor in metres, frames first..last tracked, feet locked (world_stage.hpp).
 bool place_in_world(const clip_track& track, const clip_agreement& agreement, const world_stage_options& options,
@@ -73,6 +91,9 @@ struct report_context {
     double seconds_read = 0, seconds_overlays = 0, seconds_export = 0, seconds_world = 0;
     double seconds_segment_decode = 0, seconds_segment = 0;
 };
+
+/// The report's account of the input (its kind, background, segmentation times) and the library.
+report_context report_context_for(const clip_input& input, const std::string& library_path, const silo::pose_library_view& lib);
 
 /// report.json (settings, fit, labels, body, timings, energy, IoU, world, per frame).
 std::string report_json(const clip_track& track, const clip_options& options, const clip_agreement& agreement,
