@@ -35,6 +35,7 @@
 #include "silo/base/rgb8.hpp"
 #include "silo/body/body_model.hpp"
 #include "silo/segment/foreground.hpp"
+#include "silo/segment/frame_segmenter.hpp"
 #include "silo/segment/online_background.hpp"
 #include "silo/segment/person_selection.hpp"
 #include "silo/segment/silhouette_prior.hpp"
@@ -114,6 +115,17 @@ public:
         return 3 * bl + step;
     }
 
+    /// The segmentation's part of the options.
+    static constexpr frame_segmenter_options segmenter_options(const frame_tracker_options& o) noexcept {
+        frame_segmenter_options s;
+        s.foreground = o.foreground;
+        s.background = o.background;
+        s.prior = o.prior;
+        s.use_prior = o.use_prior;
+        s.hold = o.hold;
+        return s;
+    }
+
     /// Bytes init() needs (the tracker's included).
     static constexpr std::size_t storage_bytes(int w, int h, std::size_t views, const frame_tracker_options& o = {}) noexcept {
         const std::size_t n = static_cast<std::size_t>(w > 0 ? w : 0) * static_cast<std::size_t>(h > 0 ? h : 0);
@@ -124,10 +136,7 @@ public:
         b += r * (d * sizeof(double) + sizeof(ring_entry));                     // raw pose ring
         b += 2 * m * d * sizeof(double) + spline_coefficient_count(m, d, o.spline) * sizeof(double); // smoothing
         if (o.segment) {
-            b += n * (sizeof(background_pixel) + sizeof(ycc8) + sizeof(rgb8) + 1);
-            b += foreground_workspace::required_bytes(w, h);
-            b += silhouette_prior::required_bytes(w, h) + person_selector::required_bytes(w, h);
-            if (o.background.absorb_frames > 0) b += n * sizeof(std::uint16_t);
+            b += 64 + frame_segmenter::required_bytes(w, h, segmenter_options(o)) + n * (sizeof(rgb8) + 1);
         } else {
             b += n; // the grey-to-mask buffer of push_grey is not needed either: masks only
         }
@@ -183,33 +192,18 @@ public:
         const std::size_t nc = spline_coefficient_count(m, d, o.spline);
         coeffs_ = {reinterpret_cast<double*>(take(nc * sizeof(double))), nc};
         if (o.segment) {
-            model_ = reinterpret_cast<background_pixel*>(take(n * sizeof(background_pixel)));
-            for (std::size_t i = 0; i < n; ++i) new (model_ + i) background_pixel{};
-            ycc_ = reinterpret_cast<ycc8*>(take(n * sizeof(ycc8)));
             rgb_ = reinterpret_cast<rgb8*>(take(n * sizeof(rgb8)));
             mask_ = reinterpret_cast<std::uint8_t*>(take(n));
-            const std::size_t fb = foreground_workspace::required_bytes(width, height);
-            if (!fg_ws_.reset({take(fb), fb}, width, height)) return frame_tracker_status::storage_too_small;
-            const std::size_t pb = silhouette_prior::required_bytes(width, height), sb = person_selector::required_bytes(width, height);
-            if (!prior_.reset({take(pb), pb}, width, height, o.prior) || !selector_.reset({take(sb), sb}, width, height))
-                return frame_tracker_status::storage_too_small;
-            // Every component comes out of the cut; the selector picks the person (as silo-track's
-            // segmentation does: the one who continues last frame's, split from anyone touching them).
-            keep_ = o.foreground.keep;
-            opt_.foreground.keep = keep_mode::all;
-            min_area_ = o.foreground.min_area > 0
-                            ? o.foreground.min_area
-                            : std::max(1, static_cast<int>(o.foreground.min_area_fraction * static_cast<float>(n)));
-            std::span<std::uint16_t> counters;
-            if (o.background.absorb_frames > 0) counters = {reinterpret_cast<std::uint16_t*>(take(n * sizeof(std::uint16_t))), n};
-            bg_ = online_background(mutable_background_view(model_, width, height), o.background, counters);
+            // The segmentation steps silo-track's batch pipeline runs too (frame_segmenter.hpp).
+            const frame_segmenter_options so = segmenter_options(o);
+            const std::size_t sb = frame_segmenter::required_bytes(width, height, so);
+            if (!segmenter_.reset({take(sb), sb}, width, height, so)) return frame_tracker_status::storage_too_small;
         } else {
             mask_ = reinterpret_cast<std::uint8_t*>(take(n));
         }
         if (p > storage.data() + storage.size()) return frame_tracker_status::storage_too_small;
         pushed_ = committed_ = emitted_ = 0;
         last_real_ = -1;
-        background_started_ = adopted_ = false;
         finished_ = false;
         last_committed_first_ = last_committed_count_ = 0;
         labeller_.reset(o.labels, o.label_lag);
@@ -221,10 +215,10 @@ public:
     /// of the first frame.  Before the first push_rgb/push_grey.
     void adopt_background(background_view model) noexcept {
         if (!opt_.segment || model.width != w_ || model.height != h_) return;
+        const mutable_background_view m = segmenter_.model();
         for (int y = 0; y < h_; ++y)
-            for (int x = 0; x < w_; ++x) model_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)] = model.at(x, y);
-        bg_.adopt();
-        background_started_ = adopted_ = true;
+            for (int x = 0; x < w_; ++x) m.at(x, y) = model.at(x, y);
+        segmenter_.adopt();
     }
 
     /// A colour frame: segmented (online background, graph cut, largest component), then tracked.
@@ -234,29 +228,13 @@ public:
             r.status = tracker_status::bad_frame;
             return r;
         }
-        const mutable_background_view model(model_, w_, h_);
-        if (!background_started_) {
-            bg_.start(frame, mutable_ycc_view(ycc_, w_, h_));
-            background_started_ = true;
-        }
-        // The same steps as silo-track's segmentation (tools/common/segmentation_pipeline.hpp): the
-        // prior of still pixels, the cut, the held silhouette kept out of the model, the person.
-        const mutable_mask_view out(mask_, w_, h_);
-        foreground_result fr = segment_foreground(frame, model, fg_ws_, out, opt_.foreground, opt_.use_prior ? prior_.prior() : mask_view{});
+        // The prior of still pixels, the cut, the held silhouette kept out of the model, the person.
+        const foreground_result fr = segmenter_.segment(frame, mutable_mask_view(mask_, w_, h_));
+        if (segmentation) *segmentation = fr;
         if (!fr) {
-            if (segmentation) *segmentation = fr;
             r.status = tracker_status::bad_frame;
             return r;
         }
-        prior_.update(mask_view(out));
-        bg_.update(fg_ws_, opt_.hold ? prior_.hold() : mask_view{});
-        if (keep_ == keep_mode::largest) {
-            const person_selection_result sel = selector_.select(out, keep_, min_area_);
-            fr.area = sel.selected;
-            fr.kept = sel.selected > 0 ? 1 : 0;
-            fr.empty = sel.selected == 0;
-        }
-        if (segmentation) *segmentation = fr;
         return push_mask(mask_view(mask_, w_, h_));
     }
 
@@ -551,19 +529,12 @@ private:
     double* ring_pose_ = nullptr;
     ring_entry* ring_ = nullptr;
     std::span<double> local_{}, local_out_{}, coeffs_{};
-    background_pixel* model_ = nullptr;
-    ycc8* ycc_ = nullptr;
     rgb8* rgb_ = nullptr;
     std::uint8_t* mask_ = nullptr;
-    foreground_workspace fg_ws_{};
-    online_background bg_{};
-    silhouette_prior prior_{};
-    person_selector selector_{};
-    keep_mode keep_ = keep_mode::largest;
-    int min_area_ = 1;
+    frame_segmenter segmenter_{};
     std::size_t pushed_ = 0, committed_ = 0, emitted_ = 0;
     long last_real_ = -1;
-    bool background_started_ = false, adopted_ = false, finished_ = false;
+    bool finished_ = false;
     std::size_t last_committed_first_ = 0, last_committed_count_ = 0;
     pose_hook hook_ = nullptr;
     void* hook_context_ = nullptr;

@@ -14,6 +14,7 @@
 #include "silo/io/frame_source.hpp"
 #include "silo/segment/background_model.hpp"
 #include "silo/segment/foreground.hpp"
+#include "silo/segment/frame_segmenter.hpp"
 #include "silo/segment/online_background.hpp"
 #include "silo/segment/person_selection.hpp"
 #include "silo/segment/silhouette_prior.hpp"
@@ -152,33 +153,26 @@ public:
                         "use --background online or --background plate:PATH");
         const bool adapt = a.adapt >= 0 ? a.adapt == 1 : (mode_ == background_mode::plate_file || mode_ == background_mode::plate_frames);
         learn_online_ = mode_ == background_mode::online || adapt;
-        const std::size_t n = pixels();
-        model_.assign(n, silo::background_pixel{});
-        const silo::mutable_background_view model_view(model_.data(), w_, h_);
-        fo_ = a.fg;
+        // The per-frame steps are the core's (silo/segment/frame_segmenter.hpp), as frame_tracker's.
+        silo::frame_segmenter_options so;
+        so.foreground = a.fg;
         if (a.min_area_pct >= 0) {
-            fo_.min_area = 0;
-            fo_.min_area_fraction = a.min_area_pct / 100.0f;
+            so.foreground.min_area = 0;
+            so.foreground.min_area_fraction = a.min_area_pct / 100.0f;
         }
-        fg_mem_.assign(silo::foreground_workspace::required_bytes(w_, h_), std::byte{});
-        ws_ = std::make_unique<silo::foreground_workspace>(fg_mem_, w_, h_);
-        prior_mem_.assign(silo::silhouette_prior::required_bytes(w_, h_), std::byte{});
-        prior_.reset(prior_mem_, w_, h_, a.prior);
-        selector_mem_.assign(silo::person_selector::required_bytes(w_, h_), std::byte{});
-        selector_.reset(selector_mem_, w_, h_);
-        // Every component comes out of the cut; the selector picks the person (keep largest).
-        keep_ = fo_.keep;
-        fo_.keep = silo::keep_mode::all;
-        min_area_ = fo_.min_area > 0 ? fo_.min_area
-                                     : std::max(1, static_cast<int>(fo_.min_area_fraction * static_cast<float>(pixels())));
-        if (mode_ != background_mode::online)
+        so.background = a.online;
+        so.prior = a.prior;
+        so.use_prior = a.use_prior;
+        so.hold = a.hold;
+        so.learn = mode_ == background_mode::online || adapt;
+        segmenter_mem_.assign(silo::frame_segmenter::required_bytes(w_, h_, so), std::byte{});
+        if (!segmenter_.reset(segmenter_mem_, w_, h_, so)) return error.set("internal error: cannot lay out the segmentation");
+        learn_online_ = so.learn;
+        if (mode_ != background_mode::online) {
             if (!estimate_background(error)) return false;
+            segmenter_.adopt();
+        }
         if (!skip_frames(*src_, a.start, error)) return false;
-        counters_.assign(a.online.absorb_frames > 0 ? n : 0, 0);
-        ob_ = std::make_unique<silo::online_background>(model_view, a.online, counters_);
-        if (mode_ != background_mode::online) ob_->adopt();
-        scratch_.assign(n, silo::ycc8{});
-        first_ = true;
         return true;
     }
 
@@ -193,25 +187,10 @@ public:
         if (!got) return true;
         if (f.width != w_ || f.height != h_) return error.set(frame_size_error(f, w_, h_));
         t0 = thread_seconds();
-        const silo::mutable_background_view model_view(model_.data(), w_, h_);
-        if (first_ && mode_ == background_mode::online) ob_->start(view_of(f), silo::mutable_ycc_view(scratch_.data(), w_, h_));
-        first_ = false;
         // The prior: where the tracker saw the person last frame (set_prior), else the pixels of
         // someone standing still (the self prior), else none.
-        const silo::mask_view prior = external_prior_ || opt_.use_prior ? prior_.prior() : silo::mask_view{};
-        external_prior_ = false;
-        const silo::mutable_mask_view out(mask.data(), w_, h_);
-        fr = silo::segment_foreground(view_of(f), model_view, *ws_, out, fo_, prior);
+        fr = segmenter_.segment(view_of(f), silo::mutable_mask_view(mask.data(), w_, h_));
         if (!fr) return error.set(std::string("segmentation failed: ") + silo::to_string(fr.status));
-        prior_.update(silo::mask_view(out));
-        if (learn_online_) ob_->update(*ws_, opt_.hold ? prior_.hold() : silo::mask_view{});
-        // One person (keep largest): the one who continues last frame's, split off anyone touching them.
-        if (keep_ == silo::keep_mode::largest) {
-            last_selection_ = selector_.select(out, keep_, min_area_);
-            fr.area = last_selection_.selected;
-            fr.kept = last_selection_.selected > 0 ? 1 : 0;
-            fr.empty = last_selection_.selected == 0;
-        }
         t_.segment += thread_seconds() - t0;
         ++done_;
         return true;
@@ -220,7 +199,7 @@ public:
     /// The feedback hook (silo-track --feedback): the silhouette the tracker fitted to the frame the
     /// last next() gave (W x H, nonzero inside).  The next frame is segmented with it, grown by a few
     /// pixels, as its prior (segment_foreground's lower threshold there), in place of the self prior.
-    void set_prior(silo::mask_view fitted) { external_prior_ = prior_.set_external(fitted); }
+    void set_prior(silo::mask_view fitted) { segmenter_.set_external_prior(fitted); }
 
     /// Frames the segmentation will give when known in advance (for progress bars), else -1.
     std::int64_t expected_frames() const {
@@ -239,7 +218,7 @@ public:
     bool learns_online() const { return learn_online_; }
     const segmentation_timings& timings() const { return t_; }
     /// What the person selection did with the last frame (blobs, splits, the selected area).
-    const silo::person_selection_result& last_selection() const { return last_selection_; }
+    const silo::person_selection_result& last_selection() const { return segmenter_.last_selection(); }
     const char* mode_name() const {
         return mode_ == background_mode::batch        ? "batch"
                : mode_ == background_mode::online     ? "online"
@@ -323,8 +302,8 @@ private:
         const double t0 = thread_seconds();
         std::vector<std::uint8_t> scratch(pixels());
         const silo::two_pass_result tp =
-            silo::estimate_two_pass(bb, silo::mutable_background_view(model_.data(), w_, h_), opt_.batch, fo_, opt_.two_pass,
-                                    *ws_, silo::mutable_mask_view(scratch.data(), w_, h_));
+            silo::estimate_two_pass(bb, segmenter_.model(), opt_.batch, segmenter_.cut_options(), opt_.two_pass,
+                                    segmenter_.workspace(), silo::mutable_mask_view(scratch.data(), w_, h_));
         const silo::batch_estimate_result& est = tp.estimate;
         t_.model += thread_seconds() - t0;
         if (!est) return error.set(std::string("background estimate failed: ") + silo::to_string(est.status));
@@ -343,23 +322,11 @@ private:
     std::unique_ptr<silo::io::frame_source> src_;
     int w_ = 0, h_ = 0;
     background_mode mode_ = background_mode::auto_;
-    bool learn_online_ = false, first_ = true;
+    bool learn_online_ = false;
     long long batch_frames_ = 0, done_ = 0;
     segmentation_timings t_;
-    silo::foreground_options fo_{};
-    std::vector<silo::background_pixel> model_;
-    std::vector<std::byte> fg_mem_;
-    std::unique_ptr<silo::foreground_workspace> ws_;
-    std::vector<std::uint16_t> counters_;
-    std::unique_ptr<silo::online_background> ob_;
-    std::vector<silo::ycc8> scratch_;
-    std::vector<std::byte> prior_mem_, selector_mem_;
-    silo::person_selector selector_;
-    silo::person_selection_result last_selection_{};
-    silo::keep_mode keep_ = silo::keep_mode::largest;
-    int min_area_ = 1;
-    silo::silhouette_prior prior_;
-    bool external_prior_ = false;
+    std::vector<std::byte> segmenter_mem_;
+    silo::frame_segmenter segmenter_;
 };
 
 } // namespace silo::pipeline
