@@ -1,0 +1,46 @@
+// The quick start's track, byte for byte: what silo-track writes for the bundled held-out walk
+// equals the files recorded before the batch pipeline moved into pipeline/ (issue 20: outputs
+// unchanged).  tests/data/quickstart-track/README.md says how they were made and when to record
+// them again.
+#include "support.hpp"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string tool(const char* name) { return "'" + (silo::test::tools_dir() / name).string() + "' "; }
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// The first line where two texts differ, for the message.
+std::string first_difference(const std::string& a, const std::string& b) {
+    std::size_t i = 0, line = 1;
+    while (i < a.size() && i < b.size() && a[i] == b[i]) line += a[i++] == '\n';
+    const std::size_t sa = a.rfind('\n', i == 0 ? 0 : i - 1), sb = b.rfind('\n', i == 0 ? 0 : i - 1);
+    const std::size_t ba = sa == std::string::npos ? 0 : sa + 1, bb = sb == std::string::npos ? 0 : sb + 1;
+    return "line " + std::to_string(line) + ":\n  recorded: " + a.substr(ba, a.find('\n', ba) - ba).substr(0, 200) +
+           "\n  now:      " + b.substr(bb, b.find('\n', bb) - bb).substr(0, 200);
+}
+} // namespace
+
+TEST_CASE("quick start: silo-track's poses.csv, points20.json, track.bvh and trajectory.csv equal the recorded ones") {
+    const fs::path src = silo::test::source_dir(), dir = silo::test::fresh_temp_dir("quickstart-outputs");
+    const fs::path lib = dir / "default.silo", walk = dir / "walk-16_15", out = dir / "track";
+    auto r = silo::test::run_command(tool("silo-pack") + q(src / "data/mocap") + " --quiet -o " + q(lib));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command(tool("silo-render") + q(src / "data/eval/mocap/asf-amc/16/16_15.amc") +
+                                " --frames 100 --size 480x240 --quiet -o " + q(walk));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command(tool("silo-track") + q(walk) + " -l " + q(lib) + " -o " + q(out) + " --landmarks model --quiet");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    for (const char* f : {"poses.csv", "points20.json", "track.bvh", "trajectory.csv"}) {
+        CAPTURE(f);
+        const std::string recorded = silo::test::read_text(silo::test::data_dir() / "quickstart-track" / f);
+        const std::string now = silo::test::read_text(out / f);
+        REQUIRE(!recorded.empty());
+        CHECK_MESSAGE(recorded == now, first_difference(recorded, now));
+    }
+}
