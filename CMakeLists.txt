@@ -204,7 +204,7 @@ endif()
 # --- install: cmake --install BUILD --prefix P -----------------------------------
 # P/include/silo (core + silo/io + silo/pipeline), P/lib/libsilo_formats.a, libsilo_pipeline.a,
 # P/bin/<tools>, P/lib/cmake/silo (find_package(silo): silo::core, silo::formats, silo::pipeline) and
-# P/lib/pkgconfig/silo.pc, silo-formats.pc (the same .pc templates as Meson's).
+# P/lib/pkgconfig/silo.pc, silo-formats.pc, silo-pipeline.pc (the same .pc templates as Meson's).
 # Everything is relative to P, so --prefix may differ from CMAKE_INSTALL_PREFIX.
 # scripts/package-test.sh builds the consumers of tests/package/ against it.
 if(SILO_INSTALL)
@@ -247,7 +247,7 @@ if(SILO_INSTALL)
     endif()
   endforeach()
   set(SILO_PC_VERSION "${PROJECT_VERSION}")
-  foreach(pc IN ITEMS silo silo-formats)
+  foreach(pc IN ITEMS silo silo-formats silo-pipeline)
     configure_file("cmake/${pc}.pc.in" "${PROJECT_BINARY_DIR}/${pc}.pc" @ONLY)
     install(FILES "${PROJECT_BINARY_DIR}/${pc}.pc" DESTINATION "${SILO_PC_DIR}")
   endforeach()

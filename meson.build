@@ -115,9 +115,10 @@ silo_pipeline_dep = declare_dependency(
   dependencies: silo_formats_dep,
   version: meson.project_version())
 
-# The pkg-config names (cmake/silo.pc.in, cmake/silo-formats.pc.in).
+# The pkg-config names (cmake/silo.pc.in, cmake/silo-formats.pc.in, cmake/silo-pipeline.pc.in).
 meson.override_dependency('silo', silo_dep)
 meson.override_dependency('silo-formats', silo_formats_dep)
+meson.override_dependency('silo-pipeline', silo_pipeline_dep)
 
 # --- install (top level only): the same files as CMake's install rules -----------
 if is_main
@@ -142,7 +143,7 @@ if is_main
     pc_conf.set('SILO_PC_' + d.to_upper(), v.startswith('/') ? v : '${prefix}/' + v)
   endforeach
   pc_conf.set('SILO_PC_VERSION', meson.project_version())
-  foreach pc : ['silo', 'silo-formats']
+  foreach pc : ['silo', 'silo-formats', 'silo-pipeline']
     configure_file(input: 'cmake' / pc + '.pc.in', output: pc + '.pc', configuration: pc_conf,
                    format: 'cmake@', install_dir: pc_dir)
   endforeach

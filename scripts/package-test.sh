@@ -85,7 +85,8 @@ if ((install_ok)); then
   # The files a consumer relies on (the tools only when the build has them).
   for f in include/silo/features/silhouette_descriptor.hpp include/silo/io/bvh.hpp lib/libsilo_formats.a \
            lib/cmake/silo/silo-config.cmake lib/cmake/silo/silo-config-version.cmake \
-           lib/cmake/silo/silo-targets.cmake lib/pkgconfig/silo.pc lib/pkgconfig/silo-formats.pc; do
+           lib/cmake/silo/silo-targets.cmake lib/pkgconfig/silo.pc lib/pkgconfig/silo-formats.pc \
+           lib/libsilo_pipeline.a include/silo/pipeline/clip_tracker.hpp lib/pkgconfig/silo-pipeline.pc; do
     [[ -f "$PREFIX/$f" ]] || { echo "missing from the install: $f" >>"$log"; install_ok=0; }
   done
   if grep -q '^SILO_BUILD_TOOLS:BOOL=ON' "$build_dir/CMakeCache.txt"; then
