@@ -121,7 +121,8 @@ struct clip_tracker::impl {
         if (o.body.start_body) ob.body = *o.body.start_body;
         const std::vector<std::int32_t>& path = t.path;
         const std::size_t m = path.size();
-        if (o.body.calibrate && m > 0) {
+        // The body on the held frames' poses as they are now (chained; or fitted by the last pass).
+        auto calibrate_held = [&]() {
             std::vector<double> poses(m * d);
             std::vector<float> zeta(m, 0.0f);
             for (std::size_t g = 0; g < m; ++g) {
@@ -133,13 +134,13 @@ struct clip_tracker::impl {
             fopt.fit_frames = false;
             fit_track_report r;
             auto mask_of = [&](std::size_t g) { return t.masks[g]; };
-            if (!fit_track(poses, std::span<const std::int32_t>(path.data(), m), zeta, width, height, mask_of, fopt, ob.body, r)) {
-                error = "internal error: the calibration failed";
-                return false;
-            }
+            if (!fit_track(poses, std::span<const std::int32_t>(path.data(), m), zeta, width, height, mask_of, fopt, ob.body, r))
+                return error.assign("internal error: the calibration failed"), false;
             online_fit_rep.calibration = r.calibration;
             online_fit_rep.calibration_frames = r.calibration_frames;
-        }
+            return true;
+        };
+        if (o.body.calibrate && m > 0 && !calibrate_held()) return false;
         ob.dims = silo::make_body_dimensions(ob.body);
         ft->use_body(ob.dims, o.body.calibrate ? o.body.second_pass_hits : 0, o.body.placed_hits);
         if (o.body.fit_frames) {
@@ -156,6 +157,14 @@ struct clip_tracker::impl {
             ob.height = height;
             ft->set_pose_hook(online_hook, &ob);
             ft->refit(0);
+            // Calibrate again on the held frames as now fitted with that body, and fit them again
+            // (batch calibrates twice too: on the first chain, then on the one laid on with the body).
+            for (std::size_t pass = 1; pass < o.body.online_calibrations && o.body.calibrate && m > 0; ++pass) {
+                if (!calibrate_held()) return false;
+                ob.dims = silo::make_body_dimensions(ob.body);
+                ft->use_body(ob.dims, o.body.second_pass_hits, o.body.placed_hits);
+                ft->refit(0);
+            }
             // The held frames' poses changed: take them again.
             for (std::size_t g = 0; g < path.size(); ++g)
                 if (path[g] != silo::viterbi_skipped) {

@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
     sc::add_number(app, "--body-hits", copt.body.second_pass_hits, 0, 64, "--body-hits needs 0..64");
     sc::add_number(app, "--body-placed", copt.body.placed_hits, 0, 128, "--body-placed needs 0..128");
     sc::add_number(app, "--calibration-seconds", copt.body.calibration_seconds, 0, 3600, "--calibration-seconds needs seconds >= 0");
+    sc::add_number(app, "--online-calibrations", copt.body.online_calibrations, 1, 4, "--online-calibrations needs 1..4");
     sc::add_number(app, "--calibration-frames", fopt.calibration_frames, 1, 16, "--calibration-frames needs 1..16");
     sc::add_number(app, "--fit-depth-sd", 0, 100, "--fit-depth-sd needs pixels >= 0",
                    [&](double x) { fopt.frame_fit.depth_sd_px = fopt.calibration.fit.depth_sd_px = x; });
