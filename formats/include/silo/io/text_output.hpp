@@ -3,47 +3,20 @@
 //
 // WHY here: the tools, the batch pipeline (pipeline/) and the exporters all write poses.csv,
 // points20.json and report.json style text; one definition keeps their digits the same.
-// Files are written to "<name>.tmp-<pid>" and renamed into place, so a failed or interrupted
-// run never leaves a half-written file behind.  Allocates (formats).
+// Files are written to "<name>.tmp-<pid>" and renamed into place (the exporters' own
+// atomic_file.hpp), so a failed or interrupted run never leaves a half-written file behind.
+// Allocates (formats).
 #pragma once
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
-#include <filesystem>
 #include <string>
 #include <string_view>
 
-#include <unistd.h>
-
 namespace silo::io {
 
-/// Write `data` to `path` atomically (temporary file in the same folder, then rename).
-inline bool write_file_atomic(const std::string& path, std::string_view data, std::string& error) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    std::error_code ec;
-    if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) {
-        error = "cannot write " + path + ": " + std::strerror(errno);
-        return false;
-    }
-    const bool ok_write = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-    const bool ok_close = std::fclose(f) == 0;
-    if (!ok_write || !ok_close) {
-        error = "cannot write " + path + ": " + std::strerror(errno);
-        std::remove(tmp.c_str());
-        return false;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        error = "cannot rename into " + path + ": " + std::strerror(errno);
-        std::remove(tmp.c_str());
-        return false;
-    }
-    return true;
-}
+/// Write `data` to `path` atomically (a temporary file in the same folder, then rename), creating
+/// the folder if need be.  Errors name the file and the reason.
+bool write_file_atomic(const std::string& path, std::string_view data, std::string& error);
 
 /// Append a double in shortest round-trip-safe-enough form (%.*g).
 inline void append_double(std::string& s, double v, int digits = 9) {
