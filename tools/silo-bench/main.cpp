@@ -16,12 +16,14 @@
 #include "bench.hpp"
 
 #include "common/cli.hpp"
+#include "common/cli_options.hpp"
 
 #include "silo/library/silo_file.hpp"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 
 #include <sys/resource.h>
 
@@ -77,65 +79,50 @@ void print_help() {
         "  build/tools/silo-bench --library default.silo --json > bench.json\n");
 }
 
-int parse_args(int argc, char** argv, options& o, bool& list) {
-    for (int i = 1; i < argc; ++i) {
-        const std::string s = argv[i];
-        auto value = [&](std::string& v) {
-            if (i + 1 >= argc) return false;
-            v = argv[++i];
-            return true;
-        };
-        std::string v;
-        if (s == "--library") {
-            if (!value(o.library)) return silo::cli::usage_error(tool, "--library needs a file");
-        } else if (s == "--data") {
-            if (!value(o.data)) return silo::cli::usage_error(tool, "--data needs a folder");
-        } else if (s == "--python") {
-            if (!value(o.python)) return silo::cli::usage_error(tool, "--python needs a command");
-        } else if (s == "--stage") {
-            if (!value(v)) return silo::cli::usage_error(tool, "--stage needs a name");
+/// @return nothing to go on, or the exit code (the help or a usage error printed)
+std::optional<int> parse_args(int argc, char** argv, options& o, bool& list) {
+    namespace cl = silo::cli;
+    cl::tool_app app;
+    cl::add_string(app, "--library", o.library, "--library needs a file");
+    cl::add_string(app, "--data", o.data, "--data needs a folder");
+    cl::add_string(app, "--python", o.python, "--python needs a command");
+    cl::add_value(
+        app, "--stage",
+        [&o](const std::string& v) {
             std::size_t at = 0;
             while (at <= v.size()) {
                 const std::size_t comma = std::min(v.find(',', at), v.size());
                 const std::string name = v.substr(at, comma - at);
                 const auto& t = stage_table();
                 if (std::none_of(t.begin(), t.end(), [&](const stage_def& d) { return name == d.name; }))
-                    return silo::cli::usage_error(tool, "unknown stage '" + name + "' (--list shows them)");
+                    throw cl::usage_failure("unknown stage '" + name + "' (--list shows them)");
                 o.stages.push_back(name);
                 at = comma + 1;
             }
-        } else if (s == "--max-views") {
-            if (!value(v)) return silo::cli::usage_error(tool, "--max-views needs a count");
+        },
+        "--stage needs a name");
+    cl::add_value(
+        app, "--max-views",
+        [&o](const std::string& v) {
             char* end = nullptr;
             const long long n = std::strtoll(v.c_str(), &end, 10);
-            if (!end || *end || n < 1 || n > 100000000) return silo::cli::usage_error(tool, "--max-views: '" + v + "' is not 1..10^8");
+            if (!end || *end || n < 1 || n > 100000000) throw cl::usage_failure("--max-views: '" + v + "' is not 1..10^8");
             o.max_views = static_cast<std::size_t>(n);
-        } else if (s == "--quick") {
-            o.quick = true;
-        } else if (s == "--json") {
-            o.json = true;
-        } else if (s == "--no-peers") {
-            o.no_peers = true;
-        } else if (s == "--list") {
-            list = true;
-        } else {
-            return silo::cli::usage_error(tool, "unknown argument '" + s + "'");
-        }
-    }
-    return 0;
+        },
+        "--max-views needs a count");
+    cl::add_flag(app, "--quick", o.quick);
+    cl::add_flag(app, "--json", o.json);
+    cl::add_flag(app, "--no-peers", o.no_peers);
+    cl::add_flag(app, "--list", list);
+    return cl::parse(app, tool, argc, argv, print_help, nullptr, "unknown argument");
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
-    for (int i = 1; i < argc; ++i)
-        if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
-            print_help();
-            return 0;
-        }
     context c;
     bool list = false;
-    if (int rc = parse_args(argc, argv, c.opt, list)) return rc;
+    if (auto rc = parse_args(argc, argv, c.opt, list)) return *rc;
     if (list) {
         for (const stage_def& d : stage_table()) std::printf("%-10s %s%s\n", d.name, d.what, d.run ? "" : " (not written yet)");
         return 0;
