@@ -118,9 +118,10 @@ inline std::optional<int> parse(CLI::App& app, std::string_view tool, int argc, 
         app.parse(argc, argv);
     } catch (const CLI::ArgumentMismatch& e) {
         // Every option takes exactly one value, whatever it looks like, so only the last
-        // argument can lack one; "-qo" is -q and then -o.
+        // argument can lack one: "-o", "-qo" (-q, then -o) or "--output=".
         std::string name = argv[argc - 1];
         if (name.size() > 2 && name[0] == '-' && name[1] != '-') name = std::string("-") + name.back();
+        if (name.rfind("--", 0) == 0) name = name.substr(0, name.find('='));
         const CLI::Option* o = app.get_option_no_throw(name);
         if (!o) return usage_error(tool, e.what());
         return usage_error(tool, o->get_description().empty() ? "option " + name + " needs a value" : o->get_description());
