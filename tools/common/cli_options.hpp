@@ -15,6 +15,14 @@
 //   * arguments that are not options (INPUT, "-" for stdin) come back in order, mixed freely
 //     with the options; anything else starting with '-' is "unknown option 'X'".
 // CLI11 throws; that is fine here (the no-exceptions rule is the header-only core's, include/silo).
+//
+// A tool (silo-pack's, shortened; silo-segment adds add_segmentation_options()):
+//   silo::cli::tool_app app;
+//   silo::cli::add_string(app, "-o,--output", out, "-o needs LIB.silo");
+//   silo::cli::add_number(app, "--azimuths", o.azimuth_count, 1, 3600, "--azimuths needs 1..3600");
+//   silo::cli::add_flag(app, "-q,--quiet", quiet);
+//   std::vector<std::string> inputs;
+//   if (auto rc = silo::cli::parse(app, tool, argc, argv, print_help, &inputs)) return *rc;
 #pragma once
 
 #include "common/cli.hpp"
