@@ -15,6 +15,14 @@
 //   * arguments that are not options (INPUT, "-" for stdin) come back in order, mixed freely
 //     with the options; anything else starting with '-' is "unknown option 'X'".
 // CLI11 throws; that is fine here (the no-exceptions rule is the header-only core's, include/silo).
+//
+// A tool (silo-pack's, shortened; silo-segment adds add_segmentation_options()):
+//   silo::cli::tool_app app;
+//   silo::cli::add_string(app, "-o,--output", out, "-o needs LIB.silo");
+//   silo::cli::add_number(app, "--azimuths", o.azimuth_count, 1, 3600, "--azimuths needs 1..3600");
+//   silo::cli::add_flag(app, "-q,--quiet", quiet);
+//   std::vector<std::string> inputs;
+//   if (auto rc = silo::cli::parse(app, tool, argc, argv, print_help, &inputs)) return *rc;
 #pragma once
 
 #include "common/cli.hpp"
@@ -118,9 +126,10 @@ inline std::optional<int> parse(CLI::App& app, std::string_view tool, int argc, 
         app.parse(argc, argv);
     } catch (const CLI::ArgumentMismatch& e) {
         // Every option takes exactly one value, whatever it looks like, so only the last
-        // argument can lack one; "-qo" is -q and then -o.
+        // argument can lack one: "-o", "-qo" (-q, then -o) or "--output=".
         std::string name = argv[argc - 1];
         if (name.size() > 2 && name[0] == '-' && name[1] != '-') name = std::string("-") + name.back();
+        if (name.rfind("--", 0) == 0) name = name.substr(0, name.find('='));
         const CLI::Option* o = app.get_option_no_throw(name);
         if (!o) return usage_error(tool, e.what());
         return usage_error(tool, o->get_description().empty() ? "option " + name + " needs a value" : o->get_description());
