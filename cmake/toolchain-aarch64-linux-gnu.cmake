@@ -17,21 +17,21 @@ set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 
 set(silo_cross_deps "${CMAKE_BINARY_DIR}/cross-deps")
-if(NOT EXISTS "${silo_cross_deps}/include")
-  file(MAKE_DIRECTORY "${silo_cross_deps}/include")
-  foreach(h IN ITEMS eigen3 doctest nlohmann stb tiny_gltf.h CLI)
-    if(EXISTS "/usr/include/${h}")
-      file(CREATE_LINK "/usr/include/${h}" "${silo_cross_deps}/include/${h}" SYMBOLIC)
-    endif()
-  endforeach()
-  # Package files, at the same place relative to their prefix, so their include directories
-  # resolve to cross-deps/include.
-  foreach(d IN ITEMS share/eigen3/cmake lib/cmake/doctest share/cmake/nlohmann_json share/cmake/CLI11)
-    if(EXISTS "/usr/${d}")
-      file(COPY "/usr/${d}/" DESTINATION "${silo_cross_deps}/${d}")
-    endif()
-  endforeach()
-endif()
+# Every run fills in what is missing, so a build folder made before a dependency was added
+# gets it too.
+file(MAKE_DIRECTORY "${silo_cross_deps}/include")
+foreach(h IN ITEMS eigen3 doctest nlohmann stb tiny_gltf.h CLI)
+  if(EXISTS "/usr/include/${h}" AND NOT EXISTS "${silo_cross_deps}/include/${h}")
+    file(CREATE_LINK "/usr/include/${h}" "${silo_cross_deps}/include/${h}" SYMBOLIC)
+  endif()
+endforeach()
+# Package files, at the same place relative to their prefix, so their include directories
+# resolve to cross-deps/include.
+foreach(d IN ITEMS share/eigen3/cmake lib/cmake/doctest share/cmake/nlohmann_json share/cmake/CLI11)
+  if(EXISTS "/usr/${d}" AND NOT EXISTS "${silo_cross_deps}/${d}")
+    file(COPY "/usr/${d}/" DESTINATION "${silo_cross_deps}/${d}")
+  endif()
+endforeach()
 
 set(CMAKE_FIND_ROOT_PATH /usr/aarch64-linux-gnu "${silo_cross_deps}")
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
