@@ -35,7 +35,7 @@ public:
     /// @param[in] threads  worker threads (>= 1; 1 runs on the caller's thread)
     /// @param[in] block    frames looked up per run() (the chain waits for a whole block)
     batch_lookup(const pose_library_view& lib, int width, int height, unsigned threads, std::size_t block, const lookup_options& lo)
-        : lib_(lib), w_(width), h_(height), threads_(std::max(1u, threads)), lo_(lo), frames_(std::max<std::size_t>(block, 1)) {
+        : lib_(lib), threads_(std::max(1u, threads)), lo_(lo), frames_(std::max<std::size_t>(block, 1)) {
         for (unsigned t = 0; t < threads_; ++t) {
             observe_ws_.emplace_back(observe_workspace_bytes(width, height));
             lookup_ws_.emplace_back(lookup_workspace_bytes(lib.views().size(), lo));
@@ -75,7 +75,6 @@ public:
 
 private:
     pose_library_view lib_;
-    int w_, h_;
     unsigned threads_;
     lookup_options lo_;
     std::vector<frame_result> frames_;
