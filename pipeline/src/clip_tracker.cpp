@@ -259,7 +259,6 @@ bool clip_tracker::push(silo::mask_view mask, std::int64_t number, std::string f
                         std::string& error) {
     impl& s = *p_;
     const auto t0 = clock_type::now();
-    const std::size_t f = s.t.frames.size();
     s.t.masks.add(mask);
     s.t.frames.emplace_back();
     clip_frame& fr = s.t.frames.back();
@@ -280,7 +279,6 @@ bool clip_tracker::push(silo::mask_view mask, std::int64_t number, std::string f
         silo::committed_pose final_pose;
         while (s.ft->next_pose(final_pose)) s.emit(final_pose.frame, final_pose.pose);
     }
-    (void)f;
     return true;
 }
 

@@ -10,26 +10,12 @@
 
 #include "silo/pipeline/segmentation.hpp"
 
-#include "silo/io/frame_source.hpp"
-#include "silo/segment/background_model.hpp"
-#include "silo/segment/foreground.hpp"
-#include "silo/segment/online_background.hpp"
-#include "silo/segment/person_selection.hpp"
-#include "silo/segment/silhouette_prior.hpp"
-#include "silo/segment/two_pass_background.hpp"
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
+#include <cstddef>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <span>
 #include <string>
-#include <system_error>
-#include <vector>
-
-#include <time.h>
+#include <string_view>
 
 namespace silo::cli {
 

@@ -206,11 +206,13 @@ int main(int argc, char** argv) {
         if (!online && pushed >= window)
             return sc::fail(tool, input_name + ": more than " + std::to_string(window) + " frames from a stream",
                             "track it with --online, or only the first N frames with --frames N");
-        char name[40];
-        std::snprintf(name, sizeof name, "mask_%06lld.png", static_cast<long long>(fr.number));
-        if (save_masks && (!silo::io::encode_png(mask.data(), width, height, 1, width, png) ||
-                           !sc::write_file_atomic((out / "masks" / name).string(), png, err)))
-            return sc::fail(tool, err.empty() ? "cannot encode the mask of frame " + std::to_string(fr.number) : err);
+        if (save_masks) {
+            char name[40];
+            std::snprintf(name, sizeof name, "mask_%06lld.png", static_cast<long long>(fr.number));
+            if (!silo::io::encode_png(mask.data(), width, height, 1, width, png) ||
+                !sc::write_file_atomic((out / "masks" / name).string(), png, err))
+                return sc::fail(tool, err.empty() ? "cannot encode the mask of frame " + std::to_string(fr.number) : err);
+        }
         t_read += seconds_since(t0);
         silo::tracker_frame_report report;
         if (!trk.push({mask.data(), width, height}, fr.number, fr.name, report, err)) return sc::fail(tool, err);
