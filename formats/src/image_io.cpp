@@ -92,8 +92,11 @@ std::string pnm_truncation(std::span<const std::uint8_t> head, std::size_t total
 // stb_image 2.27 copies a zero-length IDAT chunk that comes before any data into its still null
 // buffer (memcpy(NULL, p, 0): undefined behaviour, found by fuzz_image).  Such chunks carry nothing,
 // so a PNG that has any is decoded from a copy without them (same pixels; each chunk has its own
-// CRC).  Returns true and fills `out` only then; stops at the first chunk that runs past the end
-// (stb reports that file as corrupt itself).
+// CRC).  Returns true and fills `out` only then.  stb copies the chunk's data as soon as it has
+// read the 8-byte header, before its CRC, so an empty IDAT counts once its header is in the file
+// even when the file ends inside its CRC (fuzz_image again: that one is dropped with the cut-off
+// CRC; the file stays truncated and stb reports it).  Otherwise the walk stops at the first chunk
+// that runs past the end, which stb reports as corrupt itself.
 bool png_without_empty_idat(std::span<const std::uint8_t> b, std::vector<std::uint8_t>& out) {
     static constexpr std::uint8_t signature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
     if (b.size() < 8 || !std::equal(signature, signature + 8, b.begin())) return false;
@@ -107,7 +110,7 @@ bool png_without_empty_idat(std::span<const std::uint8_t> b, std::vector<std::ui
         return end <= b.size() ? std::size_t(end) : 0;
     };
     bool any = false;
-    for (std::size_t at = 8; at + 12 <= b.size();) {
+    for (std::size_t at = 8; at + 8 <= b.size();) {
         if (empty_idat(at)) any = true;
         const std::size_t n = next(at);
         if (n == 0) break;
@@ -116,9 +119,12 @@ bool png_without_empty_idat(std::span<const std::uint8_t> b, std::vector<std::ui
     if (!any) return false;
     out.assign(b.begin(), b.begin() + 8);
     std::size_t at = 8;
-    for (; at + 12 <= b.size();) {
+    for (; at + 8 <= b.size();) {
         const std::size_t n = next(at);
-        if (n == 0) break;
+        if (n == 0) {
+            if (empty_idat(at)) at = b.size(); // an empty IDAT cut inside its CRC: dropped, the file stays cut
+            break;
+        }
         if (!empty_idat(at)) out.insert(out.end(), b.begin() + std::ptrdiff_t(at), b.begin() + std::ptrdiff_t(n));
         at = n;
     }

@@ -259,6 +259,14 @@ TEST_CASE("io: a PNG with empty IDAT chunks decodes to the same pixels (stb woul
     CHECK(img.width == w);
     CHECK(img.height == h);
     CHECK(img.pixels == grey);
+
+    // The file may end inside the empty IDAT's CRC: stb has copied its (no) data by then.  That
+    // chunk is dropped too; what is left is a cut file, refused with a message.
+    const std::string cut = png.substr(0, 33) + std::string("\0\0\0\0IDAT\x35\xaf", 10);
+    const silo::io::parse_result c =
+        silo::io::decode_image(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(cut.data()), cut.size()), "cut.png", img, o);
+    CHECK_FALSE(c);
+    CHECK(c.description().find("cut.png") != std::string::npos);
 }
 
 TEST_CASE("io: PNG round trip through encode_png and read_image") {
