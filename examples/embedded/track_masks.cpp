@@ -27,7 +27,9 @@ using tracker_t = silo::frame_tracker<32>;
 
 constexpr silo::frame_tracker_options options() {
     silo::frame_tracker_options o;
+    o.track = silo::tracker_options{}; // first order: the second-order chain's pair states do not fit
     o.track.lookup.hits = o.track.lookup.min_hits = 8; // 16 candidates with their kinetic jumps
+    o.body.calibrate = o.body.fit_frames = false;      // no body pass: its few MB are not here
     o.delay_frames = 5;
     o.max_gap_frames = 8;
     o.segment = false; // masks in, no background model

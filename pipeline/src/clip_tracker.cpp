@@ -25,37 +25,7 @@ double seconds_since(clock_type::time_point t) { return std::chrono::duration<do
 
 using frame_chain = silo::frame_tracker<128>;
 
-// Online body pass: the body is calibrated on the best of the frames committed in the first
-// calibration seconds (their output held meanwhile), then every hit is laid on with it and every
-// committed pose is fitted to its mask (the frame_tracker's pose hook) before it is final.
-struct online_body_state {
-    silo::body_proportions body;
-    silo::body_dimensions dims;
-    bool calibrated = false, fit = false;
-    const clip_masks* masks = nullptr;
-    std::vector<std::uint8_t> buffer;
-    std::vector<std::byte> storage, scratch;
-    std::unique_ptr<silo::silhouette_fit<16>> fitter;
-    silo::silhouette_fit_options options;
-    int width = 0, height = 0;
-    double seconds = 0;
-};
-
-void online_hook(void* context, std::size_t frame, silo::pose_vector& pose) noexcept {
-    auto& st = *static_cast<online_body_state*>(context);
-    if (!st.fit || frame >= st.masks->size()) return;
-    const auto t = clock_type::now();
-    st.masks->decode(frame, st.buffer);
-    silo::refinement_observation o;
-    if (silo::observe_for_refinement({st.buffer.data(), st.width, st.height}, st.storage, st.scratch,
-                                     std::size_t(st.width) * std::size_t(st.height), o)) {
-        silo::fit_frame fr;
-        fr.obs = &o;
-        fr.pose = fr.prior = pose;
-        if (st.fitter->fit(st.body, std::span<silo::fit_frame>(&fr, 1), st.options).status == silo::fit_status::ok) pose = fr.pose;
-    }
-    st.seconds += seconds_since(t);
-}
+double steady_seconds() noexcept { return std::chrono::duration<double>(clock_type::now().time_since_epoch()).count(); }
 
 std::string number_list(const std::vector<double>& v) {
     std::string r = "[";
@@ -85,10 +55,9 @@ struct clip_tracker::impl {
     std::unique_ptr<frame_chain> ft;
     clip_track t; // filled as the clip goes
     std::vector<double> raw;
-    online_body_state ob;
+    silo::online_body_fit online_fit; // the body pass's settings online (frame_tracker copies them)
     std::size_t emitted = 0;
-    double seconds_calibration_online = 0;
-    fit_track_report online_fit_rep;
+    bool body_seen = false; // the re-fitted held frames taken once the pass calibrated
 
     bool online() const { return o.online.enabled; }
     bool body_pass() const { return o.body.calibrate || o.body.fit_frames; }
@@ -107,76 +76,19 @@ struct clip_tracker::impl {
             std::copy(q.begin(), q.end(), raw.begin() + std::ptrdiff_t(g * d));
             t.frames[g].zeta = ft->zeta(g);
         }
-    }
-    silo::body_proportions start_body() const {
-        return o.body.model_landmarks ? silo::standard_body_proportions() : silo::mocap_convention_proportions();
-    }
-    bool calibrate_online(std::string& error) {
-        if (!online() || ob.calibrated || !body_pass()) return true;
-        const auto t0 = clock_type::now();
-        fit_track_options& fopt = o.body.fit;
-        ob.calibrated = true;
-        ob.body = start_body();
-        fopt.calibration.fit.body_prior = silo::body_proportion_ranges(ob.body);
-        if (o.body.start_body) ob.body = *o.body.start_body;
-        const std::vector<std::int32_t>& path = t.path;
-        const std::size_t m = path.size();
-        // The body on the held frames' poses as they are now (chained; or fitted by the last pass).
-        auto calibrate_held = [&]() {
-            std::vector<double> poses(m * d);
-            std::vector<float> zeta(m, 0.0f);
-            for (std::size_t g = 0; g < m; ++g) {
-                const std::span<const double> q = ft->raw_pose(g);
-                std::copy(q.begin(), q.end(), poses.begin() + std::ptrdiff_t(g * d));
-                zeta[g] = ft->zeta(g);
-            }
-            fopt.calibrate = true;
-            fopt.fit_frames = false;
-            fit_track_report r;
-            auto mask_of = [&](std::size_t g) { return t.masks[g]; };
-            if (!fit_track(poses, std::span<const std::int32_t>(path.data(), m), zeta, width, height, mask_of, fopt, ob.body, r))
-                return error.assign("internal error: the calibration failed"), false;
-            online_fit_rep.calibration = r.calibration;
-            online_fit_rep.calibration_frames = r.calibration_frames;
-            return true;
-        };
-        if (o.body.calibrate && m > 0 && !calibrate_held()) return false;
-        ob.dims = silo::make_body_dimensions(ob.body);
-        ft->use_body(ob.dims, o.body.calibrate ? o.body.second_pass_hits : 0, o.body.placed_hits);
-        if (o.body.fit_frames) {
-            const std::size_t npix = std::size_t(width) * std::size_t(height);
-            ob.fit = true;
-            ob.masks = &t.masks;
-            ob.buffer.resize(npix);
-            ob.storage.resize(silo::refinement_observation_bytes(npix));
-            ob.scratch.resize(silo::refinement_observe_workspace_bytes(width, height));
-            ob.fitter = std::make_unique<silo::silhouette_fit<16>>();
-            ob.options = fopt.frame_fit;
-            ob.options.pose_parameters = silo::all_pose_parameters;
-            ob.width = width;
-            ob.height = height;
-            ft->set_pose_hook(online_hook, &ob);
-            ft->refit(0);
-            // Calibrate again on the held frames as now fitted with that body, and fit them again
-            // (batch calibrates twice too: on the first chain, then on the one laid on with the body).
-            for (std::size_t pass = 1; pass < o.body.online_calibrations && o.body.calibrate && m > 0; ++pass) {
-                if (!calibrate_held()) return false;
-                ob.dims = silo::make_body_dimensions(ob.body);
-                ft->use_body(ob.dims, o.body.second_pass_hits, o.body.placed_hits);
-                ft->refit(0);
-            }
-            // The held frames' poses changed: take them again.
-            for (std::size_t g = 0; g < path.size(); ++g)
-                if (path[g] != silo::viterbi_skipped) {
+        // The body pass has just calibrated: the frames held meanwhile were fitted again.
+        if (!body_seen && o.online.enabled && body_pass() && ft->body_pass().calibrated()) {
+            body_seen = true;
+            for (std::size_t g = 0; g < t.path.size(); ++g)
+                if (t.path[g] != silo::viterbi_skipped) {
                     const std::span<const double> q = ft->raw_pose(g);
                     std::copy(q.begin(), q.end(), raw.begin() + std::ptrdiff_t(g * d));
                 }
         }
-        ft->hold(false);
-        online_fit_rep.seconds_calibration = seconds_since(t0);
-        return true;
     }
-
+    silo::body_proportions start_body() const {
+        return o.body.model_landmarks ? silo::standard_body_proportions() : silo::mocap_convention_proportions();
+    }
     bool finish(clip_track& out, std::string& error);
     bool body_pass_batch(std::vector<float>& zeta, const std::function<void(const silo::body_dimensions&)>& relabel,
                          std::string& error);
@@ -216,17 +128,36 @@ bool clip_tracker::start(const silo::pose_library_view& lib, int width, int heig
     s.window = online ? s.delay_frames + 1 : max_frames;
     // Batch: the tracker over the whole clip.  Online: frame_tracker (the tracker with a window of
     // delay + 1 frames, commits, smoothing), fed the masks given here.  Its pose ring reaches over
-    // gaps of up to 20000 frames.
+    // frame_tracker's default gap (64 frames): a longer gap is handed out held, not waited for.
     silo::frame_tracker_options ftopt;
     ftopt.track = topt;
     ftopt.delay_frames = s.delay_frames;
     ftopt.smooth = options.smooth.enabled;
     ftopt.spline = options.smooth.spline;
     ftopt.segment = false;
-    ftopt.max_gap_frames = 20000;
     ftopt.relabel = options.labels.relabel;
     ftopt.labels = options.labels.limbs;
     ftopt.label_lag = options.labels.lag;
+    // The body pass inside frame_tracker (silo/track/online_body_pass.hpp), with this pipeline's
+    // settings: the start body and prior of the landmark convention, the fits' options.
+    if (online && s.body_pass()) {
+        silo::online_body_options& bo = ftopt.body;
+        bo.calibrate = options.body.calibrate;
+        bo.fit_frames = options.body.fit_frames;
+        bo.calibration_window = s.calibration_window;
+        bo.calibrations = options.body.online_calibrations;
+        bo.calibration_frames = options.body.fit.calibration_frames;
+        bo.second_pass_hits = options.body.second_pass_hits;
+        bo.placed_hits = options.body.placed_hits;
+        s.online_fit.start = options.body.start_body ? *options.body.start_body : s.start_body();
+        s.online_fit.calibration = options.body.fit.calibration;
+        s.online_fit.calibration.fit.body_prior = silo::body_proportion_ranges(s.start_body());
+        s.online_fit.frame_fit = options.body.fit.frame_fit;
+        bo.fit = &s.online_fit;
+        bo.clock = steady_seconds;
+    } else {
+        ftopt.body.calibrate = ftopt.body.fit_frames = false;
+    }
     const std::size_t views = lib.views().size();
     s.bytes = online ? frame_chain::tracker_storage(width, height, views, ftopt)
                      : clip_chain::storage_bytes(width, height, views, s.window, topt);
@@ -239,7 +170,6 @@ bool clip_tracker::start(const silo::pose_library_view& lib, int width, int heig
             error = std::string("cannot start the tracker: ") + silo::to_string(st);
             return false;
         }
-        if (s.body_pass()) s.ft->hold(true);
     } else {
         s.trk = std::make_unique<clip_chain>();
         if (const auto st = s.trk->init(lib, s.dims, width, height, s.window, {s.storage.get(), s.bytes}, topt);
@@ -256,7 +186,7 @@ bool clip_tracker::start(const silo::pose_library_view& lib, int width, int heig
 }
 
 bool clip_tracker::push(silo::mask_view mask, std::int64_t number, std::string file, silo::tracker_frame_report& report,
-                        std::string& error) {
+                        std::string& /*error: none can happen once started*/) {
     impl& s = *p_;
     const auto t0 = clock_type::now();
     s.t.masks.add(mask);
@@ -266,12 +196,7 @@ bool clip_tracker::push(silo::mask_view mask, std::int64_t number, std::string f
     fr.file = std::move(file);
     fr.report = s.online() ? s.ft->push_mask(mask) : s.trk->push(mask);
     report = fr.report;
-    if (s.online()) {
-        s.take_committed();
-        // (on frames whose labels are decided: the label lag later than the chain's commit)
-        if (!s.ob.calibrated && s.t.path.size() >= s.calibration_window)
-            if (!s.calibrate_online(error)) return false;
-    }
+    if (s.online()) s.take_committed();
     fr.seconds = seconds_since(t0);
     s.t.seconds.track += fr.seconds;
     if (report.status == silo::tracker_status::skipped) ++s.t.skipped;
@@ -432,11 +357,6 @@ bool clip_tracker::impl::finish(clip_track& out, std::string& error) {
     // Chain, then poses.
     auto t0 = clock_type::now();
     if (online()) {
-        if (!ob.calibrated && body_pass()) { // a stream shorter than the calibration window: its waiting labels now
-            ft->release_labels();
-            take_committed();
-        }
-        if (!calibrate_online(error)) return false;
         ft->finish();
         take_committed();
         if (path.size() != n) {
@@ -517,10 +437,13 @@ bool clip_tracker::impl::finish(clip_track& out, std::string& error) {
     o.body.fit.calibration.fit.body_prior = silo::body_proportion_ranges(start_body());
     t.body = (body_pass() || o.body.start_body) ? silo::make_body_dimensions(o.body.start_body ? *o.body.start_body : start_body())
                                                 : dims;
-    if (online() && ob.calibrated) {
-        t.body = ob.dims;
-        t.fit = online_fit_rep;
-        t.fit.seconds_frames = ob.seconds;
+    if (online() && body_pass()) {
+        const silo::online_body_pass& pass = ft->body_pass();
+        t.body = pass.dimensions();
+        t.fit.calibration = pass.calibration_report();
+        t.fit.calibration_frames = pass.calibration_frames_used();
+        t.fit.seconds_calibration = pass.calibration_seconds();
+        t.fit.seconds_frames = pass.fit_seconds();
     }
     t.second_pass = o.body.calibrate && o.body.second_pass_hits > 0 && !online();
     t.second_pass_hits = t.second_pass ? o.body.second_pass_hits : 0;
@@ -560,7 +483,7 @@ bool clip_tracker::impl::finish(clip_track& out, std::string& error) {
         for (std::size_t j = 0; j < d; ++j) t.poses[f][int(j)] = t.smoothed[f * d + j];
     t.lines_while_streaming = emitted;
     if (online())
-        while (emitted < n) emit(emitted, t.poses[emitted]); // the rest from the batch smoothing of the whole clip
+        for (silo::committed_pose final_pose; ft->next_pose(final_pose);) emit(final_pose.frame, final_pose.pose); // the rest, as frame_tracker ends the stream
     if (online()) {
         t.labels.swapped_legs = ft->exchanged_legs();
         t.labels.swapped_arms = ft->exchanged_arms();

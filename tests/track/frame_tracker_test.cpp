@@ -85,6 +85,7 @@ TEST_CASE("frame_tracker: streamed poses are the batch smoothing of its committe
                 fo.delay_frames = delay;
                 fo.smooth = smooth;
                 fo.segment = false;
+                fo.body.calibrate = fo.body.fit_frames = false; // the chain's own poses, as the tracker's
                 std::vector<std::byte> storage(ft_t::storage_bytes(w, h, lib.view.views().size(), fo));
                 auto ft = std::make_unique<ft_t>();
                 REQUIRE(ft->init(lib.view, dims, w, h, storage, fo) == silo::frame_tracker_status::ok);

@@ -255,7 +255,11 @@ TEST_CASE("no allocation: 300 frames through the per-frame tracking path (linear
         CHECK(pulled == 120);
         CHECK(tracked > 60);
         CHECK(std::isfinite(checksum));
-        MESSAGE("frame_tracker, 320x240, second order, 30 hits, delay 13, segmenting: " << storage.size() << " bytes ("
+        // The body pass (on by default) calibrated while streaming and fitted the poses, all of it
+        // inside the counted loop.
+        CHECK(ft->body_pass().calibrated());
+        CHECK(ft->body_pass().calibration_frames_used() > 0);
+        MESSAGE("frame_tracker, 320x240, second order, 30 hits, delay 13, segmenting, body pass: " << storage.size() << " bytes ("
                 << ft_t::tracker_storage(w, h, lib.views().size(), fo) << " of them the tracker's)");
     }
 }

@@ -7,6 +7,10 @@
 //       largest component (segment_foreground, online_background)
 //     -> mask -> silo::tracker<> (observe, lookup, candidates, chain step)
 //     -> commit after `delay_frames` (tracker::commit: never changes afterwards)
+//     -> the body pass (online_body_pass.hpp, on by default): the first
+//        body.calibration_window committed frames held while the performer's body is
+//        calibrated on them, then every committed pose fitted to its mask with it
+//        and every later hit laid on with it (silo-track --online's pass)
 //     -> skipped frames interpolated between real ones (fill_skipped_poses)
 //     -> spline smoothing (smooth_poses) of the blocks around each frame, once
 //        every frame they hold is committed: the batch's value for that frame.
@@ -25,8 +29,8 @@
 // Memory: storage_bytes(...) caller bytes, carved by init(); nothing is
 //   allocated after it (tests/track/no_allocation_test.cpp).  At 320 x 240 with
 //   the default library: tracker_storage() (the tracker's part, docs/embedded.md)
-//   plus 312 bytes a frame of the pose ring (121 frames by default) and 29 KB of
-//   smoothing, plus, when
+//   plus 312 bytes a frame of the pose ring (121 frames by default, 171 with the body pass) and
+//   29 KB of smoothing, plus the body pass's 9.2 MB (online_body_pass::storage_bytes), plus, when
 //   it segments, about 135 bytes a pixel (model, graph cut, components, prior, person selector).
 // Errors: frame_tracker_status from init(); per frame the tracker's report.
 #pragma once
@@ -40,6 +44,7 @@
 #include "silo/segment/person_selection.hpp"
 #include "silo/segment/silhouette_prior.hpp"
 #include "silo/track/limb_labels.hpp"
+#include "silo/track/online_body_pass.hpp"
 #include "silo/track/spline_smooth.hpp"
 #include "silo/track/tracker.hpp"
 
@@ -52,8 +57,21 @@
 
 namespace silo {
 
+/// The chain frame_tracker runs by default: silo-track --online's, second order over 30 hits,
+/// lambda 0.5.  WHY (measured, docs/tracking-foreign.md and pipeline/src/clip_tracker.cpp): with
+/// the body pass the first-order chain swaps legs on side walks, 30 hits were more accurate than
+/// 50 on the foreign clips (and keep the second-order chain's pair states inside the 512 KB
+/// tracker budget at 320 x 240), and lambda 0.5 beats 1 on the side walks.
+constexpr tracker_options online_chain_options() noexcept {
+    tracker_options t;
+    t.second_order = true;
+    t.lookup.hits = t.lookup.min_hits = 30;
+    t.lambda = 0.5f;
+    return t;
+}
+
 struct frame_tracker_options {
-    tracker_options track{};          ///< lookup, chain, restricted search (tracker.hpp)
+    tracker_options track = online_chain_options(); ///< lookup, chain, restricted search (tracker.hpp)
     std::size_t delay_frames = 13;    ///< commit delay (0.5 s at 25 frames/s)
     bool smooth = true;               ///< spline-smooth the committed poses (§2.4)
     spline_options spline{};          ///< block length and overlap
@@ -67,6 +85,9 @@ struct frame_tracker_options {
     bool relabel = true;              ///< one left and one right: each committed pose's legs and arms (limb_labels.hpp)
     limb_label_options labels{};
     std::size_t label_lag = 8;        ///< frames after its commit that a frame's labelling is decided (at most limb_labeller::max_lag)
+    /// The body pass (online_body_pass.hpp): on by default; off (calibrate = fit_frames = false)
+    /// where its few MB do not fit, e.g. a microcontroller.
+    online_body_options body{};
 };
 
 enum class frame_tracker_status : std::uint8_t { ok = 0, storage_too_small, bad_options, tracker_failed };
@@ -103,7 +124,9 @@ public:
     /// from a batch run beyond rounding.
     static constexpr std::size_t ring_frames(const frame_tracker_options& o) noexcept {
         const std::size_t bl = o.spline.block_length, step = bl > o.spline.overlap ? bl - o.spline.overlap : 1;
-        return 2 * bl + 2 * step + o.delay_frames + 2 + o.max_gap_frames + label_lag_frames(o);
+        // (with the body pass, the frames held while it calibrates as well)
+        return 2 * bl + 2 * step + o.delay_frames + 2 + o.max_gap_frames + label_lag_frames(o) +
+               (o.body.enabled() ? online_body_pass::window(o.body) : 0);
     }
     /// Frames a committed pose waits for its labels (0 without relabelling).
     static constexpr std::size_t label_lag_frames(const frame_tracker_options& o) noexcept {
@@ -135,6 +158,7 @@ public:
         b += 64 + pending_capacity(o) * (d * sizeof(double) + sizeof(ring_entry)); // frames waiting for their labels
         b += r * (d * sizeof(double) + sizeof(ring_entry));                     // raw pose ring
         b += 2 * m * d * sizeof(double) + spline_coefficient_count(m, d, o.spline) * sizeof(double); // smoothing
+        if (o.body.enabled()) b += 64 + online_body_pass::storage_bytes(w, h, o.body, o.delay_frames, label_lag_frames(o));
         if (o.segment) {
             b += 64 + frame_segmenter::required_bytes(w, h, segmenter_options(o)) + n * (sizeof(rgb8) + 1);
         } else {
@@ -201,6 +225,13 @@ public:
         } else {
             mask_ = reinterpret_cast<std::uint8_t*>(take(n));
         }
+        body_on_ = o.body.enabled();
+        if (body_on_) {
+            const std::size_t bb = online_body_pass::storage_bytes(width, height, o.body, o.delay_frames, label_lag_frames(o));
+            if (!pass_.reset({take(bb), bb}, width, height, o.body, o.delay_frames, label_lag_frames(o)))
+                return frame_tracker_status::storage_too_small;
+        }
+        fitting_ = false;
         if (p > storage.data() + storage.size()) return frame_tracker_status::storage_too_small;
         pushed_ = committed_ = emitted_ = 0;
         last_real_ = -1;
@@ -264,8 +295,11 @@ public:
         }
         const tracker_frame_report r = trk_.push(mask);
         if (r.status != tracker_status::ok && r.status != tracker_status::skipped) return r;
+        if (body_on_) pass_.push_mask(mask); // until its pose is committed and fitted
         ++pushed_;
         take_committed(trk_.commit(opt_.delay_frames, fixed_));
+        // (on frames whose labels are decided: the label lag later than the chain's commit)
+        if (body_on_ && !pass_.calibrated() && committed_ >= online_body_pass::window(opt_.body)) calibrate_body();
         return r;
     }
 
@@ -275,6 +309,10 @@ public:
         if (finished_) return;
         last_committed_first_ = committed_;
         last_committed_count_ = 0;
+        if (body_on_ && !pass_.calibrated()) { // a stream shorter than the calibration window: on what it has
+            while (pending_count_ > 0) release_pending();
+            calibrate_body();
+        }
         const std::size_t pending = trk_.frames() - trk_.committed_frames();
         if (pending && trk_.decode(fixed_) == pending) take_committed(pending);
         while (pending_count_ > 0) release_pending(); // the last labels, with the look-ahead that is left
@@ -300,10 +338,11 @@ public:
     }
     /// While held, next_pose() hands out nothing (the frames wait in the ring, ring_frames() of them).
     void hold(bool on) noexcept { held_ = on; }
-    /// Run the hook again over the tracked committed frames from `from` still in the ring (those held
-    /// while the body was being calibrated), and interpolate the skipped ones between them again.
+    /// Run the body pass's fit and the hook again over the tracked committed frames from `from`
+    /// still in the ring (e.g. those held while a body was being calibrated), and interpolate the
+    /// skipped ones between them again.
     void refit(std::size_t from) noexcept {
-        if (!hook_) return;
+        if (!hook_ && !fitting_) return;
         const std::size_t oldest = committed_ > ring_n_ ? committed_ - ring_n_ : 0;
         long prev = -1;
         for (std::size_t f = std::max({from, oldest, emitted_}); f < committed_; ++f) {
@@ -311,7 +350,7 @@ public:
             double* q = &ring_pose_[slot(f) * d];
             pose_vector pv;
             for (std::size_t j = 0; j < d; ++j) pv[static_cast<int>(j)] = q[j];
-            hook_(hook_context_, f, pv);
+            lay_on(f, pv);
             for (std::size_t j = 0; j < d; ++j) q[j] = pv[static_cast<int>(j)];
             if (prev >= 0) interpolate_gap(static_cast<std::size_t>(prev), f);
             prev = static_cast<long>(f);
@@ -328,7 +367,7 @@ public:
 
     /// The next final pose, in frame order.  @return false when none is final yet (or all are out)
     bool next_pose(committed_pose& out) noexcept {
-        if (held_ || emitted_ >= committed_) return false;
+        if (held_ || (body_on_ && !pass_.calibrated()) || emitted_ >= committed_) return false;
         const std::size_t f = emitted_;
         // Frames below `oldest` may be gone from the ring by the time more are committed (the next
         // push commits one, finish() up to delay + 1): a window reaching below it cannot wait.
@@ -398,6 +437,10 @@ public:
     const tracker_type& tracker_core() const noexcept { return trk_; }
     mask_view last_mask() const noexcept { return {mask_, w_, h_}; }
     const frame_tracker_options& options() const noexcept { return opt_; }
+    /// The body pass (its body, calibration report, timings); meaningful when options().body.enabled().
+    const online_body_pass& body_pass() const noexcept { return pass_; }
+    /// The body the candidates are laid on and the points are given on.
+    const body_dimensions& body() const noexcept { return dims_; }
 
 private:
     struct ring_entry {
@@ -465,7 +508,7 @@ private:
             exchanged_arms_ += (swapped >> 1) & 1u;
             pv = exchange_limbs(pv, swapped);
         }
-        if (hook_) hook_(hook_context_, g, pv);
+        lay_on(g, pv);
         for (std::size_t j = 0; j < d; ++j) q[j] = pv[static_cast<int>(j)];
         e.zeta = pe.zeta;
         // Interpolate the gap (the part still in the ring) between the previous real frame and g.
@@ -488,6 +531,37 @@ private:
             }
         }
         last_real_ = static_cast<long>(g);
+    }
+
+    // A committed, labelled pose before it enters the ring: the body pass's fit, then the caller's hook.
+    void lay_on(std::size_t g, pose_vector& pv) noexcept {
+        if (fitting_) pass_.fit(g, pv);
+        if (hook_) hook_(hook_context_, g, pv);
+    }
+
+    // The body pass's calibration, on the frames committed so far (held meanwhile): the body, the
+    // candidates of the frames pushed from now on laid on with it, the held poses fitted with it;
+    // then calibrated again on those fitted poses and fitted again (options().body.calibrations).
+    void calibrate_body() noexcept {
+        const online_body_options& bo = opt_.body;
+        const std::size_t m = committed_;
+        auto pose_of = [&](std::size_t f) {
+            pose_vector pv;
+            for (std::size_t j = 0; j < d; ++j) pv[static_cast<int>(j)] = ring_pose_[slot(f) * d + j];
+            return pv;
+        };
+        auto state_of = [&](std::size_t f) { return ring_[slot(f)].state; };
+        auto zeta_of = [&](std::size_t f) { return ring_[slot(f)].zeta; };
+        pass_.calibrate(m, pose_of, state_of, zeta_of);
+        use_body(pass_.dimensions(), bo.calibrate ? bo.second_pass_hits : 0, bo.placed_hits);
+        if (!bo.fit_frames) return;
+        fitting_ = true;
+        refit(0);
+        for (std::size_t pass = 1; pass < bo.calibrations && bo.calibrate && m > 0; ++pass) {
+            pass_.calibrate(m, pose_of, state_of, zeta_of);
+            use_body(pass_.dimensions(), bo.second_pass_hits, bo.placed_hits);
+            refit(0);
+        }
     }
 
     // Skipped frames between real frames a < b (both in the ring) interpolated again.
@@ -544,6 +618,8 @@ private:
     std::size_t pending_n_ = 1, pending_first_ = 0, pending_count_ = 0;
     std::size_t exchanged_legs_ = 0, exchanged_arms_ = 0;
     bool held_ = false;
+    bool body_on_ = false, fitting_ = false;
+    online_body_pass pass_{};
 };
 
 } // namespace silo

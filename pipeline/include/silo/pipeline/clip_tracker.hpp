@@ -75,7 +75,7 @@ struct body_stage_options {
     std::size_t second_pass_hits = 20; ///< the best hits by the body's zeta in the second chain (0: no second pass)
     std::size_t placed_hits = clip_chain::default_placed_hits; ///< of those, laid on with the body (0: all)
     double calibration_seconds = 2.0;  ///< online: the body is calibrated on the frames of the first seconds
-    /// Online: calibrations over those frames, each on the poses the last one fitted (docs/pipeline.md:
+    /// Online: calibrations over those frames, each on the poses the last one fitted (docs/api.md:
     /// 2 measured closer to batch than 1, vertically on 9 of the 10 foreign clips).
     std::size_t online_calibrations = 2;
     fit_track_options fit{};
