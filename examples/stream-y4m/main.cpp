@@ -1,14 +1,16 @@
 // silo-stream (examples/stream-y4m): the small Linux example of silo::frame_tracker - y4m video on
 // stdin, each pose on stdout once it is final.  Everything per frame happens inside the one
 // object (include/silo/track/frame_tracker.hpp): online background model, foreground by graph
-// cut, largest component, lookup, chain, commit after the delay, smoothing; this file only reads
-// frames and prints.
+// cut, largest component, lookup, chain, commit after the delay, the body pass (the body
+// calibrated on the first 2 s, every pose fitted to its mask), labels, smoothing; this file only
+// reads frames and prints.  Its defaults are silo-track --online's: the same lines.
 //
-//   ffmpeg -i walk.mp4 -f yuv4mpegpipe - | silo-stream -l LIB.silo [--delay S] [--second-order] [--hits K]
+//   ffmpeg -i walk.mp4 -f yuv4mpegpipe - | silo-stream -l LIB.silo [--delay S] [--first-order] [--hits K]
 //
-// Output: the columns of silo-track's poses.csv (frame + the 38 parameters), then "tracked" and
-// the 20 points of interest x y depth in pixels; one line per frame, in order, a delay after it
-// arrived.  Memory: frame_tracker::storage_bytes, allocated once before the first frame.
+// Output: silo-track --online's line (frame + the 38 parameters, its poses.csv columns, the same
+// bytes), then "tracked" and the 20 points of interest x y depth in pixels; one line per frame, in
+// order, a delay after it arrived.  Memory: frame_tracker::storage_bytes, allocated once before
+// the first frame.
 // A bad frame (cut short, a header that is not FRAME, a second stream header: another frame
 // size) ends the stream there: the frames before it are finished and printed as at a clean end,
 // then the error (frame number and byte offset) goes to stderr and the exit status is 1.
@@ -22,6 +24,7 @@
 #include "silo/library/pose_library.hpp"
 #include "silo/track/frame_tracker.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -42,20 +45,24 @@ void print_help() {
         "Options:\n"
         "  -l, --library LIB   the silhouette library (silo-pack; required)\n"
         "  --delay SECONDS     commit delay (default 0.5; frames = SECONDS x the stream's frame rate)\n"
-        "  --hits K            library hits per frame (default 50)\n"
-        "  --second-order      chain with the change of velocity too (use --hits 30)\n"
+        "  --hits K            library hits per frame (default 30)\n"
+        "  --first-order       chain without the change of velocity (default: second order)\n"
+        "  --second-order      chain with the change of velocity too (the default)\n"
+        "  --calibration-seconds S  the body is calibrated on the first S seconds (default 2)\n"
+        "  --no-body           no body pass: the standard figure, poses as chained (about 9 MB less)\n"
         "  --no-smooth         print the committed poses without spline smoothing\n"
         "  --storage           print the bytes frame_tracker needs for this stream and exit\n\n"
-        "Output: per frame one line: frame, the 38 pose parameters (silo-track's poses.csv columns),\n"
-        "tracked (0/1), then the 20 points of interest as x y depth in image pixels.  Lines come\n"
-        "--delay after their frame, plus the 8 frames after which the legs' and arms' labels are decided\n"
+        "Output: per frame one line: frame, the 38 pose parameters (silo-track --online's line, the\n"
+        "same bytes with the same options), tracked (0/1), then the 20 points of interest as x y\n"
+        "depth in image pixels.  The first lines wait until the body is calibrated (2 s of committed\n"
+        "frames).  Lines come --delay after their frame, plus the 8 frames after which the legs' and arms' labels are decided\n"
         "(include/silo/track/limb_labels.hpp), plus 11-16 frames with smoothing; the last ones at the end.\n"
         "Frames are numbered from 0.  A bad frame (truncated, no FRAME header, a new stream header)\n"
         "ends the stream: the lines of every frame before it are printed, then the error goes to\n"
         "stderr (1-based frame number, byte offset) and the exit status is 1.\n\n"
         "Examples:\n"
         "  ffmpeg -i walk.mp4 -f yuv4mpegpipe - | silo-stream -l default.silo > poses.txt\n"
-        "  silo-stream -l default.silo --second-order --hits 30 < walk.y4m\n");
+        "  silo-stream -l default.silo --first-order --hits 50 --no-body < walk.y4m\n");
 }
 
 } // namespace
@@ -72,6 +79,11 @@ int main(int argc, char** argv) {
     std::size_t hits = 0; // 0: frame_tracker's default
     cl::add_number(app, "--hits", hits, 1, 64, "--hits needs 1..64");
     cl::add_flag(app, "--second-order", fo.track.second_order);
+    cl::add_flag(app, "--first-order", fo.track.second_order, false);
+    bool no_body = false;
+    double calibration_s = 2.0;
+    cl::add_number(app, "--calibration-seconds", calibration_s, 0, 3600, "--calibration-seconds needs seconds >= 0");
+    cl::add_flag(app, "--no-body", no_body);
     cl::add_flag(app, "--no-smooth", fo.smooth, false);
     cl::add_flag(app, "--storage", storage_only);
     if (auto rc = cl::parse(app, tool, argc, argv, print_help, nullptr, "unknown argument")) return *rc;
@@ -92,6 +104,9 @@ int main(int argc, char** argv) {
     const int w = src->width(), h = src->height();
     const double fps = src->fps() > 0 ? src->fps() : 30;
     fo.delay_frames = std::size_t(std::lround(delay_s * fps));
+    // The body is calibrated on the first seconds (as silo-track --online: at least 12 frames).
+    fo.body.calibration_window = std::max<std::size_t>(12, std::size_t(std::lround(calibration_s * fps)));
+    if (no_body) fo.body.calibrate = fo.body.fit_frames = false;
     using tracker_t = silo::frame_tracker<128>;
     const std::size_t bytes = tracker_t::storage_bytes(w, h, lib.views().size(), fo);
     if (storage_only) {

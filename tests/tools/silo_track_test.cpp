@@ -358,48 +358,55 @@ TEST_CASE("silo-track --refine: the refined track fits the masks better and is s
     fs::remove_all(dir);
 }
 
-TEST_CASE("silo-stream: y4m on stdin through silo::frame_tracker prints the poses silo-track --online prints") {
-    // Both segment with the online background model (stdin), track online with a 0.2 s delay and
-    // smooth; silo-stream does all of it inside frame_tracker.  Its lines carry the same frame and
-    // 38 parameters (the end of the stream up to rounding: silo-track prints those from its batch
-    // smoothing, frame_tracker from the same blocks), then tracked and the 20 points.
+TEST_CASE("silo-stream: y4m on stdin through silo::frame_tracker prints silo-track --online's lines, byte for byte") {
+    // Both segment with the online background model (stdin) and track online with their defaults:
+    // the second-order chain, the body pass (calibrated on the first seconds, every pose fitted
+    // to its mask), labels, smoothing.  silo-stream does all of it inside frame_tracker, silo-track
+    // through silo::pipeline::clip_tracker.  silo-stream's line is silo-track's, then tracked and
+    // the 20 points.  Twice: the body calibrated at the end of the stream (30 frames, shorter than
+    // the 2 s window), and calibrated while streaming (a 0.4 s window), the lines after it fitted.
     const fs::path dir = silo::test::fresh_temp_dir("silo-stream");
     const fs::path lib = dir / "walk.silo", masks = dir / "masks";
     make_library_and_walk(lib, masks);
     make_video(masks, dir);
-    // (silo-track without its body pass, which silo-stream does not have: the frame_tracker's chain itself.)
-    auto r = silo::test::run_command("cat " + q(dir / "clip.y4m") + " | " + tool("silo-track") + " - -l " + q(lib) +
-                                     " --quiet --online --no-calibrate --no-fit --first-order --lambda 1 --delay 0.2 -o " + q(dir / "online") +
-                                     " --online-out " + q(dir / "track.csv"));
-    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    r = silo::test::run_command("cat " + q(dir / "clip.y4m") + " | " + tool("silo-stream") + " -l " + q(lib) + " --delay 0.2 > " +
-                                q(dir / "stream.csv"));
-    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    auto rows = [](const std::string& text, bool header) {
-        std::vector<std::vector<double>> out;
+    auto lines = [](const std::string& text, bool header) {
+        std::vector<std::string> out;
         std::istringstream in(text);
         std::string line;
         if (header) std::getline(in, line);
-        while (std::getline(in, line)) {
-            std::vector<double> v;
-            std::istringstream ls(line);
-            std::string cell;
-            while (std::getline(ls, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
-            out.push_back(v);
-        }
+        while (std::getline(in, line)) out.push_back(line);
         return out;
     };
-    const auto a = rows(silo::test::read_text(dir / "track.csv"), true), b = rows(silo::test::read_text(dir / "stream.csv"), false);
-    REQUIRE(a.size() == 30);
-    REQUIRE(b.size() == a.size());
-    double worst = 0;
-    for (std::size_t f = 0; f < a.size(); ++f) {
-        REQUIRE(a[f].size() == 1 + silo::pose_parameter_count);
-        REQUIRE(b[f].size() == 1 + silo::pose_parameter_count + 1 + 3 * silo::point_count);
-        for (std::size_t j = 0; j <= silo::pose_parameter_count; ++j) worst = std::max(worst, std::fabs(a[f][j] - b[f][j]));
+    for (const char* extra_arg : {"", " --calibration-seconds 0.4"}) {
+        const std::string extra = extra_arg;
+        CAPTURE(extra);
+        const std::string input = "cat " + q(dir / "clip.y4m") + " | ";
+        auto r = silo::test::run_command(input + tool("silo-track") + " - -l " + q(lib) + " --quiet --online" + extra + " -o " +
+                                         q(dir / "online") + " --online-out " + q(dir / "track.csv"));
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        r = silo::test::run_command(input + tool("silo-stream") + " -l " + q(lib) + extra + " > " + q(dir / "stream.csv"));
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        const auto a = lines(silo::test::read_text(dir / "track.csv"), true), b = lines(silo::test::read_text(dir / "stream.csv"), false);
+        REQUIRE(a.size() == 30);
+        REQUIRE(b.size() == a.size());
+        std::size_t same = 0;
+        for (std::size_t f = 0; f < a.size(); ++f) {
+            // silo-stream's line: silo-track's, then ",tracked" and 60 numbers.
+            const std::string& s = b[f];
+            std::size_t cut = s.size();
+            for (int k = 0; k < 1 + 3 * int(silo::point_count); ++k) cut = s.rfind(',', cut - 1);
+            CHECK_MESSAGE(s.substr(0, cut) == a[f], "frame " << f);
+            same += s.substr(0, cut) == a[f];
+        }
+        CHECK(same == a.size());
+        // The body pass ran: the report says so, and the fitted poses are not the chain's.
+        const nlohmann::json rep = nlohmann::json::parse(silo::test::read_text(dir / "online" / "report.json"));
+        CHECK(rep["fit"]["calibrated"] == true);
+        r = silo::test::run_command(input + tool("silo-stream") + " -l " + q(lib) + extra + " --no-body > " + q(dir / "raw.csv"));
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        CHECK(silo::test::read_text(dir / "raw.csv") != silo::test::read_text(dir / "stream.csv"));
     }
-    CHECK(worst < 1e-6);
-    r = silo::test::run_command(tool("silo-stream") + " -l " + q(lib) + " --storage < " + q(dir / "clip.y4m"));
+    auto r = silo::test::run_command(tool("silo-stream") + " -l " + q(lib) + " --storage < " + q(dir / "clip.y4m"));
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     CHECK(r.output.find("bytes for") != std::string::npos);
     CHECK(silo::test::run_command(tool("silo-stream") + " --help").output.find("Examples:") != std::string::npos);
