@@ -7,7 +7,10 @@
 #
 # Steps (one install, reused by every consumer):
 #   install    CMake, Release: configure + build + `cmake --install DIR --prefix P`
-#   cmake      tests/package/cmake: find_package(silo) (CMAKE_PREFIX_PATH=P)
+#   cmake      tests/package/cmake: find_package(silo) (CMAKE_PREFIX_PATH=P), and
+#              examples/track-video built against the installed silo::pipeline
+#   example    that build of examples/track-video gives the installed silo-track's
+#              track.glb, track.bvh and trajectory.csv (only when tools are installed)
 #   pkgconfig  tests/package/pkgconfig/build.sh (PKG_CONFIG_PATH=P/lib/pkgconfig)
 #   meson      tests/package/meson with silo as a subproject (subprojects/silo
 #              -> this source tree, a symlink in a temporary copy); no install
@@ -106,12 +109,36 @@ if ((install_ok)); then
   t=$SECONDS
   log="$WORK/cmake.log"
   if (cmake -S "$WORK/src/cmake" -B "$WORK/cmake" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-        "-DCMAKE_PREFIX_PATH=$PREFIX" "-DCMAKE_CXX_FLAGS=-Wall -Wextra ${werror_flag[*]}" &&
+        "-DCMAKE_PREFIX_PATH=$PREFIX" "-DCMAKE_CXX_FLAGS=-Wall -Wextra ${werror_flag[*]}" \
+        "-DSILO_TRACK_VIDEO_SOURCE=$ROOT/examples/track-video/main.cpp" &&
       cmake --build "$WORK/cmake" -j "$JOBS" &&
       "$WORK/cmake/consumer_core" && "$WORK/cmake/consumer_formats") >"$log" 2>&1; then
     result PASS cmake "$log" $((SECONDS - t))
   else
     result FAIL cmake "$log" $((SECONDS - t))
+  fi
+
+  # examples/track-video built from the install (above) gives the installed silo-track's files:
+  # a small library and a held-out walk made with the installed tools.
+  if [[ -x "$PREFIX/bin/silo-track" ]]; then
+    t=$SECONDS
+    log="$WORK/example.log"
+    ex="$WORK/example"
+    if (set -e
+        mkdir -p "$ex"
+        "$PREFIX/bin/silo-pack" "$ROOT/data/mocap/asf-amc/02/02_01.amc" --azimuths 12 --quiet -o "$ex/walk.silo"
+        "$PREFIX/bin/silo-render" "$ROOT/data/eval/mocap/asf-amc/16/16_15.amc" --frames 16 --azimuth 90 --size 320x240 \
+          --quiet -o "$ex/masks"
+        "$WORK/cmake/track_video" "$ex/masks" "$ex/walk.silo" "$ex/app"
+        "$PREFIX/bin/silo-track" "$ex/masks" -l "$ex/walk.silo" --quiet -o "$ex/tool"
+        for f in track.glb track.bvh trajectory.csv; do
+          cmp "$ex/app/$f" "$ex/tool/$f"
+          echo "same bytes: $f"
+        done) >"$log" 2>&1; then
+      result PASS example "$log" $((SECONDS - t))
+    else
+      result FAIL example "$log" $((SECONDS - t))
+    fi
   fi
 
   t=$SECONDS

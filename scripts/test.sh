@@ -10,7 +10,7 @@
 # (`silo-tests --count` and `-ltc`), so the two builds cannot drift apart.
 # After the CMake build, scripts/package-test.sh installs it into a temporary
 # prefix and builds the consumers of tests/package/ (find_package, pkg-config,
-# Meson subproject): cases "package: install|cmake|pkgconfig|meson".
+# Meson subproject): cases "package: install|cmake|example|pkgconfig|meson".
 #   --cmake-only / --meson-only  only one of the two builds
 #   --sanitize      instead: clang ASan+UBSan build in build-asan/ (CMake,
 #                   SILO_SANITIZE=address;undefined), suite run with halt_on_error

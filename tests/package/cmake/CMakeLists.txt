@@ -15,3 +15,11 @@ target_link_libraries(consumer_core PRIVATE silo::core)
 
 add_executable(consumer_formats ../main.cpp)
 target_link_libraries(consumer_formats PRIVATE silo::formats)
+
+# The batch pipeline example (examples/track-video), built against the installed silo::pipeline
+# as an application builds it; scripts/package-test.sh passes its source and compares its files
+# with the installed silo-track's.
+if(SILO_TRACK_VIDEO_SOURCE)
+  add_executable(track_video ${SILO_TRACK_VIDEO_SOURCE})
+  target_link_libraries(track_video PRIVATE silo::pipeline)
+endif()
