@@ -1,12 +1,15 @@
 // The quick start's track, byte for byte: what silo-track writes for the bundled held-out walk
 // equals the files recorded before the batch pipeline moved into pipeline/ (issue 20: outputs
 // unchanged).  tests/data/quickstart-track/README.md says how they were made and when to record
-// them again.
+// them again.  The same for a CASIA-B clip from video, as checksums (tests/data/casia-track/).
 #include "support.hpp"
+
+#include "silo/io/frame_source.hpp"
 
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -52,4 +55,41 @@ TEST_CASE("quick start: silo-track's poses.csv, points20.json, track.bvh and tra
 #endif
         CHECK_MESSAGE(recorded == now, first_difference(recorded, now));
     }
+}
+
+TEST_CASE("CASIA-B: silo-track's poses.csv, points20.json, track.bvh and trajectory.csv have the recorded checksums") {
+    // The batch pipeline on real video (segmentation against a plate, then the track), as before
+    // the move into pipeline/: tests/data/casia-track/README.md.
+    const fs::path shared = silo::test::shared_dir();
+    const fs::path casia = shared / "data/video/casia-b";
+    if (shared.empty() || !fs::exists(casia / "001-nm-01-090.avi")) {
+        MESSAGE(silo::test::no_shared_message());
+        return;
+    }
+    if (!silo::io::find_executable("ffmpeg")) {
+        MESSAGE("ffmpeg not installed (scripts/install-deps.sh --with-video): skipping the CASIA-B clip");
+        return;
+    }
+    const fs::path src = silo::test::source_dir(), dir = silo::test::fresh_temp_dir("casia-outputs");
+    const fs::path lib = dir / "default.silo", out = dir / "track";
+    auto r = silo::test::run_command(tool("silo-pack") + q(src / "data/mocap") + " --quiet -o " + q(lib));
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command(tool("silo-track") + q(casia / "001-nm-01-090.avi") + " --background plate:" +
+                                q(casia / "001-bkgrd-090.avi") + " -l " + q(lib) + " -o " + q(out) + " --quiet --no-overlays");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = silo::test::run_command("cd " + q(out) + " && sha256sum poses.csv points20.json track.bvh trajectory.csv");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const std::string recorded = silo::test::read_text(silo::test::data_dir() / "casia-track" / "sha256.txt");
+    REQUIRE(!recorded.empty());
+    std::istringstream want(recorded), got(r.output);
+    std::string a, b;
+    std::size_t lines = 0;
+    while (std::getline(want, a) && std::getline(got, b)) {
+        ++lines;
+#if !defined(__x86_64__)
+        if (a.find("track.bvh") != std::string::npos) continue; // recorded on x86-64 (libm's Euler angles)
+#endif
+        CHECK(a == b);
+    }
+    CHECK(lines == 4);
 }
