@@ -25,6 +25,7 @@
 // Errors: init() returns false when the storage is too small or the library empty.
 #pragma once
 
+#include "silo/base/storage_carver.hpp"
 #include "silo/library/lookup.hpp"
 #include "silo/library/pose_library.hpp"
 
@@ -88,13 +89,8 @@ public:
         ring_ = 1;
         while (ring_ < dirs.size() && dirs[ring_].elevation == dirs[0].elevation) ++ring_;
         if (vpp_ % ring_ != 0) ring_ = vpp_;
-        std::byte* p = storage.data();
-        auto take = [&](std::size_t bytes) {
-            p = detail::align_up(p, 64);
-            std::byte* r = p;
-            p += bytes;
-            return r;
-        };
+        storage_carver carve(storage);
+        auto take = [&](std::size_t bytes) { return carve.take(bytes); };
         prev_ = reinterpret_cast<std::uint32_t*>(take(seeds_cap_ * sizeof(std::uint32_t)));
         seed_hits_ = o.enabled ? std::span<lookup_hit>(reinterpret_cast<lookup_hit*>(take(seeds_cap_ * sizeof(lookup_hit))), seeds_cap_)
                                : std::span<lookup_hit>{};

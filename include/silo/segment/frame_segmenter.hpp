@@ -15,6 +15,7 @@
 // caller-owned storage (model, workspaces, prior, selector), no allocation, noexcept.
 #pragma once
 
+#include "silo/base/storage_carver.hpp"
 #include "silo/segment/background_model.hpp"
 #include "silo/segment/color.hpp"
 #include "silo/segment/foreground.hpp"
@@ -60,13 +61,8 @@ public:
         h_ = h;
         o_ = o;
         const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-        std::byte* p = storage.data();
-        auto take = [&](std::size_t bytes) {
-            p = reinterpret_cast<std::byte*>((reinterpret_cast<std::uintptr_t>(p) + (align - 1)) & ~std::uintptr_t(align - 1));
-            std::byte* r = p;
-            p += bytes;
-            return r;
-        };
+        storage_carver carve(storage);
+        auto take = [&](std::size_t bytes) { return carve.take(bytes, align); };
         model_ = reinterpret_cast<background_pixel*>(take(n * sizeof(background_pixel)));
         for (std::size_t i = 0; i < n; ++i) new (model_ + i) background_pixel{};
         ycc_ = reinterpret_cast<ycc8*>(take(n * sizeof(ycc8)));
@@ -82,7 +78,7 @@ public:
                                               : std::max(1, static_cast<int>(o.foreground.min_area_fraction * static_cast<float>(n)));
         std::span<std::uint16_t> counters;
         if (o.background.absorb_frames > 0) counters = {reinterpret_cast<std::uint16_t*>(take(n * sizeof(std::uint16_t))), n};
-        if (p > storage.data() + storage.size()) return false;
+        if (carve.overflowed()) return false;
         bg_ = online_background(model(), o.background, counters);
         started_ = external_prior_ = false;
         return true;

@@ -35,6 +35,7 @@
 // Errors: frame_tracker_status from init(); per frame the tracker's report.
 #pragma once
 
+#include "silo/base/storage_carver.hpp"
 #include "silo/base/image_view.hpp"
 #include "silo/base/rgb8.hpp"
 #include "silo/body/body_model.hpp"
@@ -191,13 +192,8 @@ public:
         w_ = width;
         h_ = height;
         const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-        std::byte* p = storage.data();
-        auto take = [&](std::size_t bytes) {
-            p = detail::align_up(p, 64);
-            std::byte* r = p;
-            p += bytes;
-            return r;
-        };
+        storage_carver carve(storage);
+        auto take = [&](std::size_t bytes) { return carve.take(bytes); };
         const std::size_t tb = tracker_storage(width, height, lib.views().size(), o);
         std::byte* const tat = take(tb);
         if (trk_.init(lib, dims, width, height, o.delay_frames + 1, {tat, tb}, o.track) != tracker_status::ok)
@@ -232,7 +228,7 @@ public:
                 return frame_tracker_status::storage_too_small;
         }
         fitting_ = false;
-        if (p > storage.data() + storage.size()) return frame_tracker_status::storage_too_small;
+        if (carve.overflowed()) return frame_tracker_status::storage_too_small;
         pushed_ = committed_ = emitted_ = 0;
         last_real_ = -1;
         finished_ = false;

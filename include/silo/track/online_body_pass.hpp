@@ -21,6 +21,7 @@
 //   mask is gone or the fit fails.
 #pragma once
 
+#include "silo/base/storage_carver.hpp"
 #include "silo/base/image_view.hpp"
 #include "silo/base/mask_ring.hpp"
 #include "silo/body/body_proportions.hpp"
@@ -43,11 +44,7 @@ namespace silo {
 struct online_body_fit {
     body_proportions start = mocap_convention_proportions(); ///< the body calibration starts from
     body_calibration_options calibration{}; ///< its fit.body_prior: the anthropometric prior (capture convention)
-    silhouette_fit_options frame_fit = [] {
-        silhouette_fit_options o;
-        o.iterations = 4; // measured: 8 gains < 0.1 px on the foreign walks at twice the time
-        return o;
-    }();                                    ///< pose_parameters empty: all of them
+    silhouette_fit_options frame_fit = frame_fit_options(); ///< pose_parameters empty: all of them
 };
 
 struct online_body_options {
@@ -110,14 +107,8 @@ public:
         w_ = w;
         h_ = h;
         const std::size_t px = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-        std::byte* p = storage.data();
-        auto take = [&](std::size_t bytes) {
-            const auto v = reinterpret_cast<std::uintptr_t>(p);
-            p += (64 - v % 64) % 64;
-            std::byte* r = p;
-            p += bytes;
-            return r;
-        };
+        storage_carver carve(storage);
+        auto take = [&](std::size_t bytes) { return carve.take(bytes); };
         const std::size_t held = held_frames(o, delay_frames, label_lag), mb = mask_ring::storage_bytes(w, h, held);
         if (!masks_.reset({take(mb), mb}, w, h, held)) return false;
         unpacked_ = reinterpret_cast<std::uint8_t*>(take(px));
@@ -131,7 +122,7 @@ public:
             usable_ = {reinterpret_cast<bool*>(take(n * sizeof(bool))), n};
             select_ = {reinterpret_cast<std::size_t*>(take(n * sizeof(std::size_t))), n};
         }
-        if (p > storage.data() + storage.size()) return false;
+        if (carve.overflowed()) return false;
         fit_ = o.fit ? *o.fit : online_body_fit{};
         body_ = fit_.start;
         dims_ = make_body_dimensions(body_);

@@ -20,6 +20,7 @@
 // Errors: tracker_status per call.
 #pragma once
 
+#include "silo/base/storage_carver.hpp"
 #include "silo/base/insertion_sort.hpp"
 #include "silo/body/body_dimensions.hpp"
 #include "silo/library/lookup.hpp"
@@ -147,14 +148,8 @@ public:
         window_ = window;
         k_ = std::min(o.lookup.hits, o.kinetic_jumps ? MaxCandidates / 2 : MaxCandidates);
         ncap_ = candidate_capacity(o);
-        std::byte* p = storage.data();
-        std::byte* const end = storage.data() + storage.size();
-        auto take = [&](std::size_t bytes) {
-            p = detail::align_up(p, 64);
-            std::byte* r = p;
-            p += bytes;
-            return r;
-        };
+        storage_carver carve(storage);
+        auto take = [&](std::size_t bytes) { return carve.take(bytes); };
         // Observing and looking up run one after the other, and neither keeps anything in its
         // workspace for the other (observe_silhouette writes the observation to obs_): one region.
         const std::size_t scratch = std::max(observe_workspace_bytes(width, height), lookup_workspace_bytes(lib.views().size(), o.lookup));
@@ -171,13 +166,13 @@ public:
         if (o.second_order) {
             const std::size_t bytes2 = chain2::storage_bytes(window, ncap_);
             std::byte* const at2 = take(bytes2);
-            if (p > end) return tracker_status::storage_too_small;
+            if (carve.overflowed()) return tracker_status::storage_too_small;
             chain2_.emplace(std::span<std::byte>(at2, bytes2), window, ncap_);
         }
-        if (p > end) return tracker_status::storage_too_small;
+        if (carve.overflowed()) return tracker_status::storage_too_small;
         const std::size_t search_bytes = restricted_lookup_storage_bytes(lib.views().size(), k_, lib.neighbours().max_neighbours(), o.restricted);
         std::byte* const search_at = take(search_bytes);
-        if (p > end || !search_.init(lib, k_, {search_at, search_bytes}, o.restricted)) return tracker_status::storage_too_small;
+        if (carve.overflowed() || !search_.init(lib, k_, {search_at, search_bytes}, o.restricted)) return tracker_status::storage_too_small;
         chain_ = chain(std::span<frame_record>(recs, window));
         frames_ = 0;
         cur_ = 0;
