@@ -67,6 +67,14 @@ inline std::size_t select_calibration_frames(std::span<const float> zeta, std::s
     return k;
 }
 
+/// The per-frame fit's settings, batch and online: 4 iterations (measured: 8 gain < 0.1 px on the
+/// foreign walks at twice the time).  pose_parameters empty: all of them.
+inline silhouette_fit_options frame_fit_options() noexcept {
+    silhouette_fit_options o;
+    o.iterations = 4;
+    return o;
+}
+
 struct body_calibration_options {
     silhouette_fit_options fit{};          ///< its pose_parameters / body_parameters are set by calibrate_body
     std::span<const std::size_t> body_parameters = calibrated_body_parameters;

@@ -28,11 +28,7 @@ struct fit_track_options {
     bool replace = false;                  ///< start each frame's fit from its box placement with the body
     std::size_t calibration_frames = 12;
     body_calibration_options calibration{};
-    silhouette_fit_options frame_fit = [] {
-        silhouette_fit_options o;
-        o.iterations = 4; // measured: 8 gains < 0.1 px on the foreign walks at twice the time
-        return o;
-    }();                                   ///< pose_parameters empty: all of them
+    silhouette_fit_options frame_fit = frame_fit_options(); ///< pose_parameters empty: all of them
 };
 
 struct fit_track_report {
