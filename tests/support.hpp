@@ -89,4 +89,31 @@ inline std::filesystem::path fresh_temp_dir(const std::string& name) {
     return d;
 }
 
+/// The default library (`silo-pack data/mocap`, the file named default.silo), built once per run.
+inline const std::filesystem::path& default_library() {
+    static const std::filesystem::path lib = [] {
+        const std::filesystem::path p = fresh_temp_dir("default-lib") / "default.silo";
+        const run_result r = run_command("'" + (tools_dir() / "silo-pack").string() + "' '" + (source_dir() / "data/mocap").string() +
+                                         "' --quiet -o '" + p.string() + "'");
+        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+        return p;
+    }();
+    return lib;
+}
+
+/// The shared CASIA-B clips' folder when it and ffmpeg (to decode them) are there; else an empty
+/// path, and `skip` says why (for MESSAGE()).
+inline std::filesystem::path casia_b_dir(std::string& skip) {
+    const std::filesystem::path shared = shared_dir(), casia = shared / "data/video/casia-b";
+    if (shared.empty() || !std::filesystem::exists(casia / "001-bkgrd-090.avi")) {
+        skip = no_shared_message();
+        return {};
+    }
+    if (run_command("command -v ffmpeg").exit_code != 0) {
+        skip = "ffmpeg not installed (scripts/install-deps.sh --with-video): skipping the CASIA-B clips";
+        return {};
+    }
+    return casia;
+}
+
 } // namespace silo::test

@@ -1,35 +1,24 @@
 // Library building and the library sections: counts, determinism, corruption.
 #include "support.hpp"
+#include "library/test_library.hpp"
 
 #include "silo/io/library_builder.hpp"
 #include "silo/library/pose_library.hpp"
 #include "silo/library/silo_file.hpp"
 
 #include <random>
+#include <memory>
 #include <vector>
 
 namespace {
 
-struct small_library {
-    silo::io::library_build_options options;
-    silo::io::built_library lib;
-    std::vector<unsigned char> bytes;
-};
+using small_library = silo::test::test_library;
 
 const small_library& library_09_06() {
-    static const small_library s = [] {
-        small_library r;
-        r.options.azimuth_count = 8;
-        r.options.prune_threshold_m = 0.08;
-        r.options.render_height_px = 96;
-        r.options.threads = 2;
-        std::string err;
-        const std::string f = (silo::test::source_dir() / "data/mocap/asf-amc/09/09_06.amc").string();
-        REQUIRE_MESSAGE(silo::io::build_library({f}, r.options, r.lib, err), err);
-        r.bytes = silo::io::serialize_library(r.lib, r.options);
-        return r;
-    }();
-    return s;
+    static const auto s = silo::test::build_test_library({"09/09_06.amc"}, [](silo::io::library_build_options& o) {
+        o.azimuth_count = 8; o.prune_threshold_m = 0.08; o.render_height_px = 96;
+    });
+    return *s;
 }
 
 } // namespace

@@ -1,6 +1,7 @@
 // The NBRS section: the neighbour search is exact, the table round-trips through a .silo file,
 // files without it still load, and corrupt tables are rejected with the byte offset of the field.
 #include "support.hpp"
+#include "library/test_library.hpp"
 
 #include "silo/io/library_builder.hpp"
 #include "silo/io/silo_file_writer.hpp"
@@ -13,32 +14,18 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <memory>
 #include <vector>
 
 namespace {
 
-struct neighbour_library {
-    silo::io::library_build_options options;
-    silo::io::built_library lib;
-    std::vector<unsigned char> bytes;
-};
+using neighbour_library = silo::test::test_library;
 
 const neighbour_library& library_09_06() {
-    static const neighbour_library s = [] {
-        neighbour_library r;
-        r.options.azimuth_count = 4;
-        r.options.prune_threshold_m = 0.05;
-        r.options.render_height_px = 64;
-        r.options.threads = 2;
-        r.options.neighbours = 8;
-        r.options.neighbour_threshold_m = 0.15;
-        std::string err;
-        const std::string f = (silo::test::source_dir() / "data/mocap/asf-amc/09/09_06.amc").string();
-        REQUIRE_MESSAGE(silo::io::build_library({f}, r.options, r.lib, err), err);
-        r.bytes = silo::io::serialize_library(r.lib, r.options);
-        return r;
-    }();
-    return s;
+    static const auto s = silo::test::build_test_library({"09/09_06.amc"}, [](silo::io::library_build_options& o) {
+        o.azimuth_count = 4; o.prune_threshold_m = 0.05; o.render_height_px = 64; o.neighbours = 8; o.neighbour_threshold_m = 0.15;
+    });
+    return *s;
 }
 
 // Brute-force reference: per point, the k nearest others within the radius, (distance, index) order.

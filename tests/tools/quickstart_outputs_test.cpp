@@ -4,8 +4,6 @@
 // them again.  The same for a CASIA-B clip from video, as checksums (tests/data/casia-track/).
 #include "support.hpp"
 
-#include "silo/io/frame_source.hpp"
-
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -31,10 +29,9 @@ std::string first_difference(const std::string& a, const std::string& b) {
 
 TEST_CASE("quick start: silo-track's poses.csv, points20.json, track.bvh and trajectory.csv equal the recorded ones") {
     const fs::path src = silo::test::source_dir(), dir = silo::test::fresh_temp_dir("quickstart-outputs");
-    const fs::path lib = dir / "default.silo", walk = dir / "walk-16_15", out = dir / "track";
-    auto r = silo::test::run_command(tool("silo-pack") + q(src / "data/mocap") + " --quiet -o " + q(lib));
-    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    r = silo::test::run_command(tool("silo-render") + q(src / "data/eval/mocap/asf-amc/16/16_15.amc") +
+    const fs::path& lib = silo::test::default_library();
+    const fs::path walk = dir / "walk-16_15", out = dir / "track";
+    auto r = silo::test::run_command(tool("silo-render") + q(src / "data/eval/mocap/asf-amc/16/16_15.amc") +
                                 " --frames 100 --size 480x240 --quiet -o " + q(walk));
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     r = silo::test::run_command(tool("silo-track") + q(walk) + " -l " + q(lib) + " -o " + q(out) + " --landmarks model --quiet");
@@ -60,21 +57,15 @@ TEST_CASE("quick start: silo-track's poses.csv, points20.json, track.bvh and tra
 TEST_CASE("CASIA-B: silo-track's poses.csv, points20.json, track.bvh and trajectory.csv have the recorded checksums") {
     // The batch pipeline on real video (segmentation against a plate, then the track), as before
     // the move into pipeline/: tests/data/casia-track/README.md.
-    const fs::path shared = silo::test::shared_dir();
-    const fs::path casia = shared / "data/video/casia-b";
-    if (shared.empty() || !fs::exists(casia / "001-nm-01-090.avi")) {
-        MESSAGE(silo::test::no_shared_message());
+    std::string skip;
+    const fs::path casia = silo::test::casia_b_dir(skip);
+    if (casia.empty()) {
+        MESSAGE(skip);
         return;
     }
-    if (!silo::io::find_executable("ffmpeg")) {
-        MESSAGE("ffmpeg not installed (scripts/install-deps.sh --with-video): skipping the CASIA-B clip");
-        return;
-    }
-    const fs::path src = silo::test::source_dir(), dir = silo::test::fresh_temp_dir("casia-outputs");
-    const fs::path lib = dir / "default.silo", out = dir / "track";
-    auto r = silo::test::run_command(tool("silo-pack") + q(src / "data/mocap") + " --quiet -o " + q(lib));
-    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    r = silo::test::run_command(tool("silo-track") + q(casia / "001-nm-01-090.avi") + " --background plate:" +
+    const fs::path dir = silo::test::fresh_temp_dir("casia-outputs"), out = dir / "track";
+    const fs::path& lib = silo::test::default_library();
+    auto r = silo::test::run_command(tool("silo-track") + q(casia / "001-nm-01-090.avi") + " --background plate:" +
                                 q(casia / "001-bkgrd-090.avi") + " -l " + q(lib) + " -o " + q(out) + " --quiet --no-overlays");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     r = silo::test::run_command("cd " + q(out) + " && sha256sum poses.csv points20.json track.bvh trajectory.csv");

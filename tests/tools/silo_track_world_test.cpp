@@ -28,17 +28,7 @@ namespace {
 std::string tool(const char* name) { return "'" + (silo::test::tools_dir() / name).string() + "' "; }
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
-// The default library, built once per test run.
-const fs::path& default_library() {
-    static const fs::path lib = [] {
-        const fs::path dir = silo::test::fresh_temp_dir("world-lib");
-        const fs::path p = dir / "default.silo";
-        const auto r = silo::test::run_command(tool("silo-pack") + q(silo::test::source_dir() / "data/mocap") + " --quiet -o " + q(p));
-        REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-        return p;
-    }();
-    return lib;
-}
+using silo::test::default_library;
 
 bool three_installed() {
     const fs::path dir = silo::test::source_dir() / "tests" / "three-reader";
@@ -150,14 +140,10 @@ TEST_CASE("silo-track in the world: a rendered walk stands on the floor and walk
 }
 
 TEST_CASE("silo-track in the world: CASIA-B walks stand on the floor (three.js), glb and bvh agree") {
-    const fs::path shared = silo::test::shared_dir();
-    const fs::path casia = shared / "data/video/casia-b";
-    if (shared.empty() || !fs::exists(casia / "001-bkgrd-090.avi")) {
-        MESSAGE(silo::test::no_shared_message());
-        return;
-    }
-    if (!silo::io::find_executable("ffmpeg")) {
-        MESSAGE("ffmpeg not installed (scripts/install-deps.sh --with-video): skipping the CASIA-B walks");
+    std::string skip;
+    const fs::path casia = silo::test::casia_b_dir(skip);
+    if (casia.empty()) {
+        MESSAGE(skip);
         return;
     }
     const fs::path dir = silo::test::fresh_temp_dir("world-casia");

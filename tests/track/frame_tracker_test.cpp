@@ -2,6 +2,7 @@
 // smoothing of its committed path, and with a delay longer than the clip that path is the batch
 // tracker's own.
 #include "support.hpp"
+#include "library/test_library.hpp"
 #include "retargeted_trial.hpp"
 
 #include "silo/body/body_model.hpp"
@@ -17,27 +18,12 @@
 
 namespace {
 
-struct small_library {
-    std::vector<std::uint8_t> bytes;
-    silo::silo_file_view file;
-    silo::pose_library_view view;
-};
+using small_library = silo::test::test_library;
 
 const small_library& library_09_06() {
-    static const std::unique_ptr<small_library> s = [] {
-        auto r = std::make_unique<small_library>();
-        silo::io::library_build_options lo;
-        lo.azimuth_count = 12;
-        lo.render_height_px = 96;
-        lo.threads = 2;
-        silo::io::built_library built;
-        std::string err;
-        REQUIRE(silo::io::build_library({(silo::test::source_dir() / "data/mocap/asf-amc/09/09_06.amc").string()}, lo, built, err));
-        r->bytes = silo::io::serialize_library(built, lo);
-        REQUIRE_FALSE(silo::silo_file_view::open(r->bytes.data(), r->bytes.size(), r->file));
-        REQUIRE_FALSE(silo::pose_library_view::open(r->file, r->view));
-        return r;
-    }();
+    static const auto s = silo::test::build_test_library({"09/09_06.amc"}, [](silo::io::library_build_options& o) {
+        o.azimuth_count = 12; o.render_height_px = 96;
+    });
     return *s;
 }
 
