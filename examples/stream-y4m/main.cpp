@@ -49,6 +49,7 @@ void print_help() {
         "  --first-order       chain without the change of velocity (default: second order)\n"
         "  --second-order      chain with the change of velocity too (the default)\n"
         "  --calibration-seconds S  the body is calibrated on the first S seconds (default 2)\n"
+        "  --no-rechain        fit the held frames as first chained (default: chain them again with the body)\n"
         "  --no-body           no body pass: the standard figure, poses as chained (about 9 MB less)\n"
         "  --no-smooth         print the committed poses without spline smoothing\n"
         "  --storage           print the bytes frame_tracker needs for this stream and exit\n\n"
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
     double calibration_s = 2.0;
     cl::add_number(app, "--calibration-seconds", calibration_s, 0, 3600, "--calibration-seconds needs seconds >= 0");
     cl::add_flag(app, "--no-body", no_body);
+    cl::add_flag(app, "--no-rechain", fo.body.rechain, false);
     cl::add_flag(app, "--no-smooth", fo.smooth, false);
     cl::add_flag(app, "--storage", storage_only);
     if (auto rc = cl::parse(app, tool, argc, argv, print_help, nullptr, "unknown argument")) return *rc;

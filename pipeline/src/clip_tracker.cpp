@@ -76,14 +76,16 @@ struct clip_tracker::impl {
             std::copy(q.begin(), q.end(), raw.begin() + std::ptrdiff_t(g * d));
             t.frames[g].zeta = ft->zeta(g);
         }
-        // The body pass has just calibrated: the frames held meanwhile were fitted again.
+        // The body pass has just calibrated: the frames held meanwhile were chained and fitted again.
         if (!body_seen && o.online.enabled && body_pass() && ft->body_pass().calibrated()) {
             body_seen = true;
-            for (std::size_t g = 0; g < t.path.size(); ++g)
-                if (t.path[g] != silo::viterbi_skipped) {
-                    const std::span<const double> q = ft->raw_pose(g);
-                    std::copy(q.begin(), q.end(), raw.begin() + std::ptrdiff_t(g * d));
-                }
+            for (std::size_t g = 0; g < t.path.size(); ++g) {
+                t.path[g] = ft->state(g);
+                if (t.path[g] == silo::viterbi_skipped) continue;
+                const std::span<const double> q = ft->raw_pose(g);
+                std::copy(q.begin(), q.end(), raw.begin() + std::ptrdiff_t(g * d));
+                t.frames[g].zeta = ft->zeta(g);
+            }
         }
     }
     silo::body_proportions start_body() const {
@@ -146,6 +148,7 @@ bool clip_tracker::start(const silo::pose_library_view& lib, int width, int heig
         bo.fit_frames = options.body.fit_frames;
         bo.calibration_window = s.calibration_window;
         bo.calibrations = options.body.online_calibrations;
+        bo.rechain = options.body.online_rechain;
         bo.calibration_frames = options.body.fit.calibration_frames;
         bo.second_pass_hits = options.body.second_pass_hits;
         bo.placed_hits = options.body.placed_hits;

@@ -59,6 +59,8 @@ void print_track_help() {
         "  --calibration-seconds S online: calibrate on the frames of the first S seconds (default 2)\n"
         "  --online-calibrations N online: calibrate N times over those frames, each on the poses the last\n"
         "                      body fitted (default 2; batch calibrates twice too)\n"
+        "  --no-rechain        online: fit the held frames as first chained, without chaining them again\n"
+        "                      with the first calibrated body (batch's second pass; the default does)\n"
         "  --fit-iterations N  damped least-squares iterations of each frame's fit (default 4)\n"
         "  --fit-depth-sd PX   prior spread of each part's depth about the library pose's (default 1 px)\n\n"
         "  --lookup-memory M   per-view (4 bytes a library view, fastest; the default in batch) or bounded\n"

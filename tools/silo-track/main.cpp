@@ -34,7 +34,6 @@ constexpr const char* tool = "silo-track";
 using clock_type = std::chrono::steady_clock;
 using silo::pipeline::input_kind;
 double seconds_since(clock_type::time_point t) { return std::chrono::duration<double>(clock_type::now() - t).count(); }
-
 // Frames pushed in batch mode when the length of a stream is not known beforehand.
 constexpr std::size_t max_stream_frames = 20000, max_stream_frames_second_order = 2000;
 } // namespace
@@ -87,6 +86,7 @@ int main(int argc, char** argv) {
     sc::add_number(app, "--body-placed", copt.body.placed_hits, 0, 128, "--body-placed needs 0..128");
     sc::add_number(app, "--calibration-seconds", copt.body.calibration_seconds, 0, 3600, "--calibration-seconds needs seconds >= 0");
     sc::add_number(app, "--online-calibrations", copt.body.online_calibrations, 1, 4, "--online-calibrations needs 1..4");
+    sc::add_flag(app, "--no-rechain", copt.body.online_rechain, false);
     sc::add_number(app, "--calibration-frames", fopt.calibration_frames, 1, 16, "--calibration-frames needs 1..16");
     sc::add_number(app, "--fit-depth-sd", 0, 100, "--fit-depth-sd needs pixels >= 0",
                    [&](double x) { fopt.frame_fit.depth_sd_px = fopt.calibration.fit.depth_sd_px = x; });

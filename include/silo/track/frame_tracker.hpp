@@ -198,6 +198,9 @@ public:
         std::byte* const tat = take(tb);
         if (trk_.init(lib, dims, width, height, o.delay_frames + 1, {tat, tb}, o.track) != tracker_status::ok)
             return frame_tracker_status::tracker_failed;
+        lib_ = &lib;
+        start_dims_ = dims;
+        tracker_storage_ = {tat, tb};
         fixed_ = {reinterpret_cast<std::int32_t*>(take((o.delay_frames + 1) * sizeof(std::int32_t))), o.delay_frames + 1};
         pending_n_ = pending_capacity(o);
         pending_pose_ = reinterpret_cast<double*>(take(pending_n_ * d * sizeof(double)));
@@ -549,15 +552,45 @@ private:
         auto state_of = [&](std::size_t f) { return ring_[slot(f)].state; };
         auto zeta_of = [&](std::size_t f) { return ring_[slot(f)].zeta; };
         pass_.calibrate(m, pose_of, state_of, zeta_of);
-        use_body(pass_.dimensions(), bo.calibrate ? bo.second_pass_hits : 0, bo.placed_hits);
-        if (!bo.fit_frames) return;
-        fitting_ = true;
-        refit(0);
+        if (bo.rechain && bo.calibrate && m > 0 && bo.fit_frames) {
+            rechain_held();
+        } else {
+            use_body(pass_.dimensions(), bo.calibrate ? bo.second_pass_hits : 0, bo.placed_hits);
+            if (!bo.fit_frames) return;
+            fitting_ = true;
+            refit(0);
+        }
         for (std::size_t pass = 1; pass < bo.calibrations && bo.calibrate && m > 0; ++pass) {
             pass_.calibrate(m, pose_of, state_of, zeta_of);
             use_body(pass_.dimensions(), bo.second_pass_hits, bo.placed_hits);
             refit(0);
         }
+    }
+
+    // The frames pushed so far chained again, from their held masks, with the body just calibrated
+    // (as batch chains its second pass with the body), each committed pose fitted with it.  The
+    // consumer sees nothing of the first chain: its frames were held.  The frames this push
+    // committed are reported as before (last_committed_*); the earlier ones changed too.
+    void rechain_held() noexcept {
+        const std::size_t n = pushed_, first = last_committed_first_;
+        if (trk_.init(*lib_, start_dims_, w_, h_, opt_.delay_frames + 1, tracker_storage_, opt_.track) != tracker_status::ok) return;
+        pushed_ = committed_ = emitted_ = 0;
+        last_real_ = -1;
+        pending_first_ = pending_count_ = 0;
+        labeller_.reset(opt_.labels, opt_.label_lag);
+        exchanged_legs_ = exchanged_arms_ = 0;
+        use_body(pass_.dimensions(), opt_.body.second_pass_hits, opt_.body.placed_hits);
+        fitting_ = true;
+        for (std::size_t f = 0; f < n; ++f) {
+            const mask_view m = pass_.unpacked_mask(f);
+            if (m.empty()) break; // (cannot happen: every frame pushed is held until its pose is final)
+            const tracker_frame_report r = trk_.push(m);
+            if (r.status != tracker_status::ok && r.status != tracker_status::skipped) break;
+            ++pushed_;
+            take_committed(trk_.commit(opt_.delay_frames, fixed_));
+        }
+        last_committed_first_ = first;
+        last_committed_count_ = committed_ > first ? committed_ - first : 0;
     }
 
     // Skipped frames between real frames a < b (both in the ring) interpolated again.
@@ -615,6 +648,9 @@ private:
     std::size_t exchanged_legs_ = 0, exchanged_arms_ = 0;
     bool held_ = false;
     bool body_on_ = false, fitting_ = false;
+    const pose_library_view* lib_ = nullptr;
+    body_dimensions start_dims_{};
+    std::span<std::byte> tracker_storage_{};
     online_body_pass pass_{};
 };
 

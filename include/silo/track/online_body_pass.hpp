@@ -56,6 +56,9 @@ struct online_body_options {
     double calibration_roi_share = 0.5;  ///< calibration arena: this share of a frame's pixels per calibration frame
     std::size_t second_pass_hits = 20;   ///< hits chained once the body is known: the best by the body's zeta (0: all)
     std::size_t placed_hits = 0;         ///< of the library's hits, laid on with the body (0: all)
+    /// Chain the held frames again with the calibrated body before fitting them (batch's second
+    /// pass, on the window): the first calibration's frames were chained with the standard figure.
+    bool rechain = true;
     const online_body_fit* fit = nullptr; ///< start body, prior, fit settings (nullptr: online_body_fit{}; copied by init)
     /// Seconds now (e.g. a steady clock), for the report's timings; nullptr: no timings.
     double (*clock)() noexcept = nullptr;
@@ -209,6 +212,11 @@ public:
         return ok;
     }
 
+    /// Frame f's held mask, unpacked (valid until the next unpack or fit); empty when not held.
+    mask_view unpacked_mask(std::size_t f) noexcept {
+        if (!masks_.unpack(f, mutable_mask_view(unpacked_, w_, h_))) return {};
+        return {unpacked_, w_, h_};
+    }
     bool calibrated() const noexcept { return calibrated_; }
     const body_proportions& body() const noexcept { return body_; }
     const body_dimensions& dimensions() const noexcept { return dims_; }

@@ -78,6 +78,10 @@ struct body_stage_options {
     /// Online: calibrations over those frames, each on the poses the last one fitted (docs/api.md:
     /// 2 measured closer to batch than 1, vertically on 9 of the 10 foreign clips).
     std::size_t online_calibrations = 2;
+    /// Online: chain the held frames again with the first calibrated body before fitting them, as
+    /// batch's second pass does (docs/tracking-foreign.md: the vertical error 6.51 -> 5.84 px, the
+    /// foreign clips' mean; batch 5.35).
+    bool online_rechain = true;
     fit_track_options fit{};
 };
 
