@@ -415,6 +415,13 @@ private:
         }
         if (m.frame_count == 0) return;
         const double tol = std::max(1e-4, 1e-3 * len);
+        // An OFFSET within the tolerance of zero is not a duplicate of anything: the two readings
+        // would differ by less than the tolerance, and adding is the format's own rule (fuzz_asf:
+        // an ASF root position of 1e-5 over zero channels, written and read back, was dropped).
+        if (len <= tol) {
+            m.root_rule_reason = "ROOT OFFSET is within " + std::to_string(tol) + " of 0 0 0: it is added";
+            return;
+        }
         if ((pos - r.offset).norm() <= tol) {
             m.root_rule = root_offset_rule::ignore;
             m.root_rule_reason = "ROOT OFFSET equals frame 0's root position channels: the channels are absolute "
