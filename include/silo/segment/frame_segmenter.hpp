@@ -55,7 +55,10 @@ public:
     }
 
     /// Lay out the storage; the model is empty until the first frame (or a model written and adopted).
-    bool reset(std::span<std::byte> storage, int w, int h, const frame_segmenter_options& o) noexcept {
+    // Not inlined: inlined into frame_tracker::init of a firmware that does not segment (its arena
+    // has no room for this), GCC's -Wstringop-overflow sees the clears past the arena's end on a
+    // path the size check above never lets through.
+    [[gnu::noinline]] bool reset(std::span<std::byte> storage, int w, int h, const frame_segmenter_options& o) noexcept {
         if (w <= 0 || h <= 0 || storage.size() < required_bytes(w, h, o)) return false;
         w_ = w;
         h_ = h;
