@@ -438,8 +438,6 @@ public:
     const frame_tracker_options& options() const noexcept { return opt_; }
     /// The body pass (its body, calibration report, timings); meaningful when options().body.enabled().
     const online_body_pass& body_pass() const noexcept { return pass_; }
-    /// The body the candidates are laid on and the points are given on.
-    const body_dimensions& body() const noexcept { return dims_; }
 
 private:
     struct ring_entry {

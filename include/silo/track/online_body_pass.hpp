@@ -227,7 +227,6 @@ public:
     /// Seconds spent calibrating and fitting frames (0 without options().clock).
     double calibration_seconds() const noexcept { return calibration_seconds_; }
     double fit_seconds() const noexcept { return fit_seconds_; }
-    const mask_ring& masks() const noexcept { return masks_; }
 
 private:
     double now() const noexcept { return opt_.clock ? opt_.clock() : 0.0; }
